@@ -1,0 +1,161 @@
+"""Exceptions of coordspace: one root, subclasses that carry the offending values.
+
+Every error message says what was wrong, with which value, and what would be valid, so
+that the command-line interface can print it as one line.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+__all__ = [
+    "CoordspaceError",
+    "JointLimitError",
+    "ModelError",
+    "PathError",
+    "ScenarioError",
+    "SingularityError",
+    "UnreachableError",
+]
+
+
+class CoordspaceError(Exception):
+    """Root of every error that coordspace raises on purpose."""
+
+
+class ModelError(CoordspaceError, ValueError):
+    """A model parameter has an invalid value.
+
+    Attributes:
+        field: Name of the parameter, e.g. ``links[0].mass``.
+        value: The offending value.
+        expected: What would be valid, e.g. ``must be > 0``.
+    """
+
+    def __init__(self, field: str, value: object, expected: str):
+        self.field = field
+        self.value = value
+        self.expected = expected
+        super().__init__(f"{field}: {expected}, got {value!r}")
+
+
+class ScenarioError(ModelError):
+    """A scenario field has an invalid value.
+
+    Attributes:
+        field: Path of the field in the scenario, e.g. ``robots[1].links[0].mass``.
+        value: The offending value (as read).
+        expected: What would be valid.
+        source: The scenario file, when the scenario came from one.
+    """
+
+    def __init__(
+        self,
+        field: str,
+        value: object,
+        expected: str,
+        source: str | None = None,
+        message: str | None = None,
+    ):
+        super().__init__(field, value, expected)
+        self.source = source
+        text = message if message is not None else self.args[0]
+        self.args = (f"{source}: {text}" if source else text,)
+
+
+class PathError(CoordspaceError, ValueError):
+    """A path is malformed (too few points, repeated waypoints, degenerate arc...)."""
+
+
+class UnreachableError(CoordspaceError, ValueError):
+    """A Cartesian point lies outside the reachable annulus of an arm.
+
+    Attributes:
+        robot: Name of the robot.
+        point: The point [m], shape (2,).
+        distance: Its distance from the base [m].
+        inner: Inner radius of the reachable annulus [m].
+        outer: Outer radius of the reachable annulus [m].
+        s: Path parameter of the point, when it lies on a path.
+    """
+
+    def __init__(
+        self,
+        robot: str,
+        point: Sequence[float],
+        distance: float,
+        inner: float,
+        outer: float,
+        s: float | None = None,
+    ):
+        self.robot = robot
+        self.point = (float(point[0]), float(point[1]))
+        self.distance = float(distance)
+        self.inner = float(inner)
+        self.outer = float(outer)
+        self.s = s
+        at = f" at s = {s:.6g}" if s is not None else ""
+        super().__init__(
+            f"{robot}: point ({self.point[0]:.6g}, {self.point[1]:.6g}) m{at} is out of reach: "
+            f"its distance from the base is {self.distance:.6g} m, the reachable annulus is "
+            f"{self.inner:.6g} m ≤ r ≤ {self.outer:.6g} m"
+        )
+
+
+class SingularityError(CoordspaceError, ValueError):
+    """A path comes too close to a kinematic singularity (|sin θ2| below a tolerance).
+
+    Attributes:
+        robot: Name of the robot.
+        s: Path parameter where |sin θ2| is smallest.
+        margin: The smallest |sin θ2| along the path.
+        tolerance: The required minimum of |sin θ2|.
+    """
+
+    def __init__(self, robot: str, s: float, margin: float, tolerance: float):
+        self.robot = robot
+        self.s = float(s)
+        self.margin = float(margin)
+        self.tolerance = float(tolerance)
+        super().__init__(
+            f"{robot}: path passes near a singularity: |sin θ2| = {self.margin:.4g} at "
+            f"s = {self.s:.6g}, must stay ≥ {self.tolerance:.4g} (keep the end effector away "
+            "from the inner and outer edges of the workspace)"
+        )
+
+
+class JointLimitError(CoordspaceError, ValueError):
+    """A joint leaves its position limits along a path.
+
+    Attributes:
+        robot: Name of the robot.
+        joint: Joint index, 0-based.
+        s_start: Start of the first violating interval of s.
+        s_end: End of the first violating interval of s.
+        value: The worst joint value inside that interval [rad].
+        lower: Lower joint limit [rad].
+        upper: Upper joint limit [rad].
+    """
+
+    def __init__(
+        self,
+        robot: str,
+        joint: int,
+        s_start: float,
+        s_end: float,
+        value: float,
+        lower: float,
+        upper: float,
+    ):
+        self.robot = robot
+        self.joint = int(joint)
+        self.s_start = float(s_start)
+        self.s_end = float(s_end)
+        self.value = float(value)
+        self.lower = float(lower)
+        self.upper = float(upper)
+        super().__init__(
+            f"{robot}: joint {self.joint + 1} leaves its limits [{self.lower:.6g}, "
+            f"{self.upper:.6g}] rad for s in [{self.s_start:.6g}, {self.s_end:.6g}] "
+            f"(reaching {self.value:.6g} rad)"
+        )

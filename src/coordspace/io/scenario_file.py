@@ -1,0 +1,290 @@
+"""Scenario files (YAML) → validated :class:`~coordspace.scenario.Scenario` objects.
+
+Every error is a :class:`~coordspace.exceptions.ScenarioError` (or one of the path errors,
+prefixed with the field) that names the field path and the bad value and says what is valid,
+e.g. ``robots[1].links[0].mass: must be > 0 [kg], got -2.0``. Unknown keys are errors, with a
+"did you mean" where a valid key is close. See ``data/two_scara.yaml`` for the schema.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from coordspace.exceptions import (
+    JointLimitError,
+    ModelError,
+    PathError,
+    ScenarioError,
+    SingularityError,
+    UnreachableError,
+)
+from coordspace.paths.cartesian import CartesianPath
+from coordspace.paths.joint import SINGULARITY_TOLERANCE
+from coordspace.robots.arm import Link, PlanarArm
+from coordspace.scenario import Coordination, RobotTask, Scenario
+
+__all__ = ["demo_scenario_path", "load_scenario", "scenario_from_dict"]
+
+_TOP_KEYS = ("name", "gravity", "safety_margin", "singularity_tolerance", "robots", "coordination")
+_ROBOT_KEYS = (
+    "name", "base", "base_angle", "elbow", "links", "torque_limits", "joint_velocity_limits",
+    "joint_limits", "path_speed_limit", "viscous_friction", "coulomb_friction", "path",
+)
+_LINK_KEYS = ("length", "mass", "com", "inertia", "radius")
+_PATH_KEYS = ("waypoints", "start", "moves")
+_COORD_KEYS = ("curve",)
+_MISSING = object()
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """A safe loader that rejects duplicate keys instead of keeping the last one."""
+
+
+def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False):
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r}", key_node.start_mark)
+        seen.add(key)
+    return loader.construct_mapping(node, deep=deep)
+
+
+_UniqueKeyLoader.add_constructor(
+    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+class _Reader:
+    """Reads fields of one mapping, tracking the field path for error messages."""
+
+    def __init__(self, data: object, where: str, allowed: tuple[str, ...], source: str | None):
+        self.where, self.source = where, source
+        if not isinstance(data, dict):
+            raise self.error(where or "scenario", data, "must be a mapping of keys to values")
+        self.data = data
+        for key in data:
+            if key not in allowed:
+                close = difflib.get_close_matches(str(key), allowed, n=1, cutoff=0.6)
+                hint = f"; did you mean {close[0]!r}?" if close else ""
+                field = self.path(str(key))
+                raise ScenarioError(
+                    field, key, "unknown key", source,
+                    message=f"{field}: unknown key{hint} (valid keys: {', '.join(allowed)})",
+                )
+
+    def path(self, key: str) -> str:
+        return f"{self.where}.{key}" if self.where else key
+
+    def error(self, field: str, value: object, expected: str) -> ScenarioError:
+        return ScenarioError(field, value, expected, self.source)
+
+    def get(self, key: str, default: object = _MISSING) -> Any:
+        if key in self.data and self.data[key] is not None:
+            return self.data[key]
+        if default is _MISSING:
+            raise ScenarioError(self.path(key), None, "missing", self.source,
+                                message=f"{self.path(key)}: required field is missing")
+        return default
+
+    def number(self, key: str, default: object = _MISSING, *, low: float | None = None,
+               strict: bool = False, high: float | None = None) -> float:
+        value = self.get(key, default)
+        if value is default and default is not _MISSING:
+            return value  # type: ignore[return-value]
+        if (isinstance(value, bool) or not isinstance(value, (int, float))
+                or not math.isfinite(value)):
+            raise self.error(self.path(key), value, "must be a finite number")
+        if low is not None and (value <= low if strict else value < low):
+            raise self.error(self.path(key), value, f"must be {'>' if strict else '≥'} {low:g}")
+        if high is not None and value >= high:
+            raise self.error(self.path(key), value, f"must be < {high:g}")
+        return float(value)
+
+    def text(self, key: str, default: object = _MISSING) -> Any:
+        value = self.get(key, default)
+        if value is not default and not isinstance(value, str):
+            raise self.error(self.path(key), value, "must be a string")
+        return value
+
+    def sequence(self, key: str, default: object = _MISSING) -> Any:
+        value = self.get(key, default)
+        if value is not default and not isinstance(value, list):
+            raise self.error(self.path(key), value, "must be a list")
+        return value
+
+
+def _point(value: object, field: str, source: str | None) -> tuple[float, float]:
+    ok = (isinstance(value, list) and len(value) == 2
+          and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                  for v in value))
+    if not ok:
+        raise ScenarioError(field, value, "must be a point [x, y] of two numbers [m]", source)
+    return float(value[0]), float(value[1])
+
+
+def _model_error(exc: ModelError, prefix: str, source: str | None) -> ScenarioError:
+    return ScenarioError(f"{prefix}.{exc.field}", exc.value, exc.expected, source)
+
+
+def _read_path(data: object, where: str, source: str | None) -> CartesianPath:
+    r = _Reader(data, where, _PATH_KEYS, source)
+    has_wp, has_moves = "waypoints" in r.data, "moves" in r.data
+    if has_wp == has_moves:
+        raise ScenarioError(where, data, "needs either 'waypoints' or 'start' with 'moves'", source)
+    try:
+        if has_wp:
+            if "start" in r.data:
+                raise r.error(r.path("start"), r.data["start"], "is only used with 'moves'")
+            raw = r.sequence("waypoints")
+            if len(raw) < 2:
+                raise r.error(r.path("waypoints"), raw, "must list at least two points")
+            pts = [_point(p, f"{r.path('waypoints')}[{k}]", source) for k, p in enumerate(raw)]
+            for k in range(1, len(pts)):
+                if pts[k] == pts[k - 1]:
+                    raise ScenarioError(
+                        f"{r.path('waypoints')}[{k}]", list(pts[k]), "", source,
+                        message=f"{r.path('waypoints')}[{k}]: repeats waypoint {k - 1} "
+                                f"{list(pts[k])}; consecutive waypoints must differ",
+                    )
+            return CartesianPath.from_waypoints(pts)
+        start = _point(r.get("start"), r.path("start"), source)
+        moves = []
+        for k, move in enumerate(r.sequence("moves")):
+            field = f"{r.path('moves')}[{k}]"
+            if not isinstance(move, dict) or len(move) != 1:
+                raise ScenarioError(field, move, "must be {line: [x, y]} or "
+                                                 "{arc: {via: [x, y], to: [x, y]}}", source)
+            (kind, arg), = move.items()
+            if kind == "line":
+                moves.append(("line", _point(arg, f"{field}.line", source)))
+            elif kind == "arc":
+                a = _Reader(arg, f"{field}.arc", ("via", "to"), source)
+                moves.append(("arc", _point(a.get("via"), a.path("via"), source),
+                              _point(a.get("to"), a.path("to"), source)))
+            else:
+                raise ScenarioError(f"{field}.{kind}", kind, "must be 'line' or 'arc'", source)
+        if not moves:
+            raise r.error(r.path("moves"), [], "must list at least one move")
+        return CartesianPath.from_moves(start, moves)
+    except PathError as exc:
+        raise ScenarioError(where, None, "", source, message=f"{where}: {exc}") from None
+
+
+def _read_robot(data: object, i: int, gravity: float, tolerance: float,
+                source: str | None) -> RobotTask:
+    where = f"robots[{i}]"
+    r = _Reader(data, where, _ROBOT_KEYS, source)
+    name = r.text("name", f"robot {i + 1}")
+    raw_links = r.sequence("links")
+    if not raw_links:
+        raise r.error(r.path("links"), raw_links, "must list at least one link")
+    links = []
+    for j, raw in enumerate(raw_links):
+        lr = _Reader(raw, f"{where}.links[{j}]", _LINK_KEYS, source)
+        kwargs = {"length": lr.number("length", low=0, strict=True),
+                  "mass": lr.number("mass", low=0, strict=True)}
+        for key in ("com", "inertia", "radius"):
+            if key in lr.data:
+                kwargs[key] = lr.number(key, low=0)
+        try:
+            links.append(Link(**kwargs))
+        except ModelError as exc:
+            raise _model_error(exc, lr.where, source) from None
+    base = _point(r.get("base"), r.path("base"), source)
+    elbow = r.text("elbow", "positive")
+    if elbow not in ("positive", "negative"):
+        raise r.error(r.path("elbow"), elbow, "must be 'positive' (θ2 > 0) or 'negative' (θ2 < 0)")
+    kwargs = {
+        "links": tuple(links), "torque_limits": r.get("torque_limits"), "base": base,
+        "base_angle": r.number("base_angle", 0.0), "elbow": elbow, "gravity": gravity,
+        "name": name,
+    }
+    for key in ("joint_limits", "joint_velocity_limits", "viscous_friction", "coulomb_friction"):
+        if key in r.data:
+            kwargs[key] = r.get(key)
+    try:
+        arm = PlanarArm(**kwargs)
+    except ModelError as exc:
+        raise _model_error(exc, where, source) from None
+    speed = r.number("path_speed_limit", None, low=0, strict=True)
+    path = _read_path(r.get("path"), r.path("path"), source)
+    task = RobotTask(arm=arm, path=path, path_speed_limit=speed, singularity_tolerance=tolerance)
+    if arm.n_joints != 2:
+        raise r.error(r.path("links"), len(links),
+                      "must have exactly 2 links for an end-effector path (analytic IK)")
+    try:
+        task.joint_path  # noqa: B018 - validates reach, singularity and joint limits
+    except (UnreachableError, SingularityError, JointLimitError) as exc:
+        prefix = f"{source}: " if source else ""
+        exc.args = (f"{prefix}{r.path('path')}: {exc}",)
+        raise
+    return task
+
+
+def scenario_from_dict(data: object, source: str | None = None) -> Scenario:
+    """Build a validated scenario from parsed YAML data.
+
+    Args:
+        data: The mapping read from a scenario file.
+        source: File name used as a prefix in error messages.
+
+    Raises:
+        ScenarioError: A field is missing, unknown or invalid.
+        UnreachableError, SingularityError, JointLimitError: A path is not feasible for its arm.
+    """
+    r = _Reader(data, "", _TOP_KEYS, source)
+    gravity = r.number("gravity", 0.0, low=0)
+    margin = r.number("safety_margin", 0.0, low=0)
+    tolerance = r.number("singularity_tolerance", SINGULARITY_TOLERANCE, low=0, high=1)
+    robots = r.sequence("robots")
+    if len(robots) != 2:
+        raise r.error("robots", f"{len(robots)} robots", "must list exactly two robots")
+    tasks = tuple(_read_robot(raw, i, gravity, tolerance, source) for i, raw in enumerate(robots))
+    if tasks[0].name == tasks[1].name:
+        raise r.error("robots[1].name", tasks[1].name, "must differ from robots[0].name")
+    coord = Coordination()
+    if "coordination" in r.data and r.data["coordination"] is not None:
+        c = _Reader(r.data["coordination"], "coordination", _COORD_KEYS, source)
+        coord = Coordination(curve=c.text("curve", None))
+    return Scenario(robots=tasks, safety_margin=margin, gravity=gravity,  # type: ignore[arg-type]
+                    name=r.text("name", "scenario"), coordination=coord)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario file.
+
+    Raises:
+        ScenarioError: The file is missing, not valid YAML, or a field is invalid.
+        UnreachableError, SingularityError, JointLimitError: A path is not feasible for its arm.
+    """
+    path = Path(path)
+    source = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError("file", source, "",
+                            message=f"{source}: no such scenario file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError("file", source, "", message=f"{source}: cannot read: {exc}") from None
+    try:
+        data = yaml.load(text, Loader=_UniqueKeyLoader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ScenarioError("file", source, "",
+                            message=f"{source}: invalid YAML{where}: {problem}") from None
+    return scenario_from_dict(data, source)
+
+
+def demo_scenario_path() -> Path:
+    """Path of the embedded demo scenario ``two_scara.yaml`` (package data)."""
+    return Path(str(resources.files("coordspace") / "data" / "two_scara.yaml"))
+

@@ -1,0 +1,54 @@
+"""Plain-text summaries of a scenario, as printed by ``coordspace check``."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from coordspace.scenario import RobotTask, Scenario
+
+__all__ = ["robot_summary", "scenario_summary"]
+
+
+def _fmt_s(values: np.ndarray) -> str:
+    return ", ".join(f"{v:.4f}" for v in values) if len(values) else "none"
+
+
+def robot_summary(index: int, task: RobotTask) -> list[str]:
+    """Lines describing one robot and its path."""
+    arm, jp = task.arm, task.joint_path
+    inner, outer = arm.reach
+    margin, s_margin = jp.singularity_margin
+    lines = [
+        f"robot {index + 1} ({arm.name}): {arm.n_joints} links, base ({arm.base[0]:g}, "
+        f"{arm.base[1]:g}) m, base angle {arm.base_angle:g} rad, elbow {arm.elbow}",
+        f"  path: {len(task.path.pieces)} piece(s), length {task.path.length:.4f} m, "
+        f"corners at s = {_fmt_s(jp.corners)}",
+        f"  reach margin: {jp.reach_margin:.4f} m (reachable {inner:g} m ≤ r ≤ {outer:g} m)",
+        f"  singularity margin: min |sin θ2| = {margin:.4f} at s = {s_margin:.4f}",
+    ]
+    ranges = jp.joint_ranges()
+    limits = arm.joint_limits
+    for j, (lo, hi) in enumerate(ranges):
+        lim = ""
+        if limits is not None:
+            lim = f", limits [{limits[j][0]:.4f}, {limits[j][1]:.4f}] rad"
+        lines.append(
+            f"  joint {j + 1} range: [{lo:.4f}, {hi:.4f}] rad "
+            f"([{math.degrees(lo):.1f}°, {math.degrees(hi):.1f}°]){lim}"
+        )
+    if task.path_speed_limit is not None:
+        lines.append(f"  path speed limit: {task.path_speed_limit:g} m/s")
+    return lines
+
+
+def scenario_summary(scenario: Scenario) -> str:
+    """The summary of a scenario, one robot after the other."""
+    lines = [
+        f"scenario: {scenario.name}",
+        f"  gravity {scenario.gravity:g} m/s², safety margin {scenario.safety_margin:g} m",
+    ]
+    for i, task in enumerate(scenario.robots):
+        lines += robot_summary(i, task)
+    return "\n".join(lines)

@@ -1,0 +1,314 @@
+r"""Joint paths θ(s), θ'(s), θ''(s) of one arm, s ∈ [0, 1].
+
+:class:`JointPath` follows a Cartesian path with the end effector (2-link arms): θ from the
+analytic inverse kinematics, and exactly, with no finite differences,
+
+.. math::
+
+    \theta' = J^{-1} G', \qquad \theta'' = J^{-1}\bigl(G'' - \dot J(\theta, \theta')\,\theta'\bigr).
+
+:class:`JointSpacePath` is piecewise linear in θ, for arms of any number of joints.
+Both share :class:`ArmPath`: joint ranges, limit violations and joint points along s.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from coordspace.exceptions import (
+    JointLimitError,
+    PathError,
+    SingularityError,
+    UnreachableError,
+)
+from coordspace.paths.cartesian import CartesianPath
+from coordspace.robots.arm import PlanarArm, check_link_count
+
+__all__ = ["ArmPath", "JointLimitViolation", "JointPath", "JointPathSample", "JointSpacePath"]
+
+#: Default minimum of |sin θ2| along a Cartesian path.
+SINGULARITY_TOLERANCE = 0.05
+_SAMPLES = 2048
+
+
+@dataclass(frozen=True)
+class JointPathSample:
+    """θ(s) [rad], θ'(s) [rad], θ''(s) [rad], each of shape (N, n) (or (n,) for scalar s)."""
+
+    q: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+
+
+@dataclass(frozen=True)
+class JointLimitViolation:
+    """An interval of s where a joint leaves its position limits."""
+
+    joint: int
+    s_start: float
+    s_end: float
+    value: float
+    lower: float
+    upper: float
+
+
+class ArmPath(ABC):
+    """A path of one arm in joint space, parameterised by s ∈ [0, 1]."""
+
+    arm: PlanarArm
+
+    @abstractmethod
+    def evaluate(self, s: np.ndarray) -> JointPathSample:
+        """θ(s), θ'(s), θ''(s) for path parameters ``s`` in [0, 1], shape (N,) or scalar."""
+
+    @property
+    @abstractmethod
+    def breakpoints(self) -> np.ndarray:
+        """S at the junctions of smooth pieces (derivatives may jump there), from 0 to 1."""
+
+    @property
+    @abstractmethod
+    def corners(self) -> np.ndarray:
+        """S where the path's tangent is discontinuous."""
+
+    def q(self, s: np.ndarray) -> np.ndarray:
+        """θ(s) [rad], shape (N, n) or (n,)."""
+        return self.evaluate(s).q
+
+    def dq_ds(self, s: np.ndarray) -> np.ndarray:
+        """θ'(s) = dθ/ds [rad], shape (N, n) or (n,)."""
+        return self.evaluate(s).dq
+
+    def d2q_ds2(self, s: np.ndarray) -> np.ndarray:
+        """θ''(s) = d²θ/ds² [rad], shape (N, n) or (n,)."""
+        return self.evaluate(s).ddq
+
+    def points(self, s: np.ndarray) -> np.ndarray:
+        """Joint points (base, elbows, end effector) along the path [m], shape (N, n+1, 2)."""
+        return self.arm.forward_kinematics(self.q(s))
+
+    def _sample_grid(self) -> np.ndarray:
+        return np.unique(np.concatenate((np.linspace(0.0, 1.0, _SAMPLES + 1), self.breakpoints)))
+
+    def joint_ranges(self) -> np.ndarray:
+        """Minimum and maximum of each joint along the path [rad], shape (n, 2).
+
+        Extrema inside a smooth piece are located by root finding on θ'_j(s).
+        """
+        grid = self._sample_grid()
+        smp = self.evaluate(grid)
+        out = np.empty((self.arm.n_joints, 2))
+        breaks = self.breakpoints
+        for j in range(self.arm.n_joints):
+            values = list(smp.q[:, j])
+            d = smp.dq[:, j]
+            for i in np.flatnonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0):
+                a, b = grid[i], grid[i + 1]
+                if np.any((breaks > a) & (breaks < b)):
+                    continue
+                root = brentq(lambda x, j=j: float(self.evaluate(x).dq[j]), a, b, xtol=1e-14)
+                values.append(float(self.evaluate(root).q[j]))
+            out[j] = min(values), max(values)
+        return out
+
+    def joint_limit_violations(self) -> list[JointLimitViolation]:
+        """Intervals of s where a joint leaves its limits (empty when the arm has none)."""
+        limits = self.arm.joint_limits
+        if limits is None:
+            return []
+        grid = self._sample_grid()
+        q = self.evaluate(grid).q
+        out = []
+        for j, (lower, upper) in enumerate(limits):
+            outside = (q[:, j] < lower) | (q[:, j] > upper)
+            if not outside.any():
+                continue
+            edges = np.flatnonzero(np.diff(outside.astype(int)))
+            starts = [0] if outside[0] else []
+            starts += [e + 1 for e in edges if not outside[e]]
+            for i0 in starts:
+                i1 = i0
+                while i1 + 1 < len(grid) and outside[i1 + 1]:
+                    i1 += 1
+                seg = q[i0:i1 + 1, j]
+                worst = float(seg.max() if seg.max() > upper else seg.min())
+                bound = upper if worst > upper else lower
+
+                def crossing(a, b, j=j, bound=bound):
+                    return brentq(lambda x: float(self.evaluate(x).q[j]) - bound, a, b, xtol=1e-14)
+
+                s0 = grid[i0] if i0 == 0 else crossing(grid[i0 - 1], grid[i0])
+                s1 = grid[i1] if i1 == len(grid) - 1 else crossing(grid[i1], grid[i1 + 1])
+                out.append(JointLimitViolation(j, float(s0), float(s1), worst, lower, upper))
+        return out
+
+    def check_joint_limits(self) -> None:
+        """Raise :class:`JointLimitError` for the first joint-limit violation, if any."""
+        for v in self.joint_limit_violations():
+            raise JointLimitError(self.arm.name, v.joint, v.s_start, v.s_end, v.value,
+                                  v.lower, v.upper)
+
+
+class JointPath(ArmPath):
+    """A 2-link arm whose end effector follows a Cartesian path, on the arm's elbow branch.
+
+    Args:
+        arm: A 2-link arm.
+        path: The end-effector path.
+        singularity_tolerance: Smallest admissible |sin θ2| along the path.
+        check_limits: Raise :class:`JointLimitError` if the path leaves the joint limits.
+
+    Raises:
+        UnreachableError: Part of the path lies outside the reachable annulus (names s).
+        SingularityError: |sin θ2| falls below ``singularity_tolerance`` (names s).
+        JointLimitError: ``check_limits`` and a joint leaves its limits (names the s interval).
+    """
+
+    def __init__(
+        self,
+        arm: PlanarArm,
+        path: CartesianPath,
+        singularity_tolerance: float = SINGULARITY_TOLERANCE,
+        check_limits: bool = True,
+    ):
+        check_link_count(arm, 2, "a Cartesian joint path")
+        self.arm = arm
+        self.path = path
+        self.singularity_tolerance = float(singularity_tolerance)
+        inner, outer = arm.reach
+        self._r_min, self._r_max, self._s_rmin, self._s_rmax = path.distance_range(arm.base)
+        if self._r_max > outer * (1 + 1e-12):
+            self._unreachable(self._s_rmax, inner, outer)
+        if self._r_min < inner * (1 - 1e-12):
+            self._unreachable(self._s_rmin, inner, outer)
+        margin, s_at = self.singularity_margin
+        if margin < self.singularity_tolerance:
+            raise SingularityError(arm.name, s_at, margin, self.singularity_tolerance)
+        self._reference = self._unwrapped_reference()
+        if check_limits:
+            self.check_joint_limits()
+
+    def _unreachable(self, s: float, inner: float, outer: float) -> None:
+        p = self.path.position(s)
+        raise UnreachableError(self.arm.name, p, float(np.linalg.norm(p - self.arm.base)),
+                               inner, outer, s=s)
+
+    def _unwrapped_reference(self) -> tuple[np.ndarray, np.ndarray]:
+        grid = self._sample_grid()
+        theta1 = self.arm.inverse_kinematics(self.path.position(grid))[:, 0]
+        return grid, np.unwrap(theta1)
+
+    @property
+    def breakpoints(self) -> np.ndarray:
+        """S at the junctions of the path's pieces."""
+        return self.path.breakpoints
+
+    @property
+    def corners(self) -> np.ndarray:
+        """S at the path's corners (tangent discontinuities)."""
+        return self.path.corners
+
+    @property
+    def singularity_margin(self) -> tuple[float, float]:
+        """Smallest |sin θ2| along the path, exactly, and the s where it occurs.
+
+        cos θ2 is monotone in the distance r of the end effector from the base, so the
+        extremes of |cos θ2| lie at the path's nearest or farthest point from the base.
+        """
+        l1, l2 = self.arm.lengths
+        best = (math.inf, 0.0)
+        for r, s in ((self._r_min, self._s_rmin), (self._r_max, self._s_rmax)):
+            c = min(1.0, abs((r * r - l1 * l1 - l2 * l2) / (2 * l1 * l2)))
+            sin = math.sqrt((1 - c) * (1 + c))
+            best = min(best, (sin, s))
+        return best
+
+    @property
+    def reach_margin(self) -> float:
+        """Smallest distance [m] of the path from the edges of the reachable annulus."""
+        inner, outer = self.arm.reach
+        return min(outer - self._r_max, self._r_min - inner)
+
+    def evaluate(self, s: np.ndarray) -> JointPathSample:
+        """θ(s), θ'(s), θ''(s) [rad], exact; shapes (N, 2) or (2,) for scalar ``s``."""
+        s_arr = np.asarray(s, dtype=float)
+        scalar = s_arr.ndim == 0
+        s1 = np.atleast_1d(s_arr)
+        g = self.path.evaluate(s1)
+        q = self.arm.inverse_kinematics(g.position)
+        grid, ref = self._reference
+        approx = np.interp(s1, grid, ref)
+        q[:, 0] += 2 * np.pi * np.round((approx - q[:, 0]) / (2 * np.pi))
+        jac = self.arm.jacobian(q)
+        dq = np.linalg.solve(jac, g.first[..., None])[..., 0]
+        rhs = g.second - self.arm.jacobian_dot_qdot(q, dq)
+        ddq = np.linalg.solve(jac, rhs[..., None])[..., 0]
+        if scalar:
+            return JointPathSample(q[0], dq[0], ddq[0])
+        return JointPathSample(q, dq, ddq)
+
+
+class JointSpacePath(ArmPath):
+    """A path piecewise linear in joint space, for arms of any number of joints.
+
+    s is the normalised Euclidean length in joint space: θ'(s) is constant on each piece and
+    θ''(s) = 0; every interior waypoint where the direction changes is a corner.
+
+    Args:
+        arm: The arm.
+        waypoints: Joint configurations [rad], shape (K, n), K ≥ 2, consecutive ones distinct.
+        check_limits: Raise :class:`JointLimitError` if a waypoint leaves the joint limits.
+    """
+
+    def __init__(self, arm: PlanarArm, waypoints: np.ndarray, check_limits: bool = True):
+        pts = np.asarray(waypoints, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != arm.n_joints or pts.shape[0] < 2:
+            raise PathError(
+                f"{arm.name}: joint waypoints must have shape (K ≥ 2, {arm.n_joints}), "
+                f"got {pts.shape}"
+            )
+        if not np.all(np.isfinite(pts)):
+            raise PathError(f"{arm.name}: joint waypoints must be finite")
+        steps = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+        if np.any(steps == 0):
+            k = int(np.flatnonzero(steps == 0)[0]) + 1
+            raise PathError(f"{arm.name}: joint waypoints {k - 1} and {k} are equal")
+        self.arm = arm
+        self.waypoints = pts
+        self._cum = np.concatenate(([0.0], np.cumsum(steps)))
+        self._breaks = self._cum / self._cum[-1]
+        self._slopes = np.diff(pts, axis=0) / np.diff(self._breaks)[:, None]
+        if check_limits:
+            self.check_joint_limits()
+
+    @property
+    def breakpoints(self) -> np.ndarray:
+        """S at the waypoints."""
+        return self._breaks.copy()
+
+    @property
+    def corners(self) -> np.ndarray:
+        """S at interior waypoints where the joint-space direction changes."""
+        d = self._slopes / np.linalg.norm(self._slopes, axis=1, keepdims=True)
+        turn = np.linalg.norm(d[1:] - d[:-1], axis=1) > 1e-12
+        return self._breaks[1:-1][turn]
+
+    def evaluate(self, s: np.ndarray) -> JointPathSample:
+        """θ(s), θ'(s), θ''(s) [rad]; shapes (N, n) or (n,) for scalar ``s``."""
+        s_arr = np.asarray(s, dtype=float)
+        scalar = s_arr.ndim == 0
+        s1 = np.atleast_1d(s_arr)
+        if np.any(~((s1 >= 0) & (s1 <= 1))):
+            raise PathError(f"s must lie in [0, 1], got {s1[~((s1 >= 0) & (s1 <= 1))][0]!r}")
+        k = np.clip(np.searchsorted(self._breaks, s1, side="right") - 1, 0, len(self._slopes) - 1)
+        dq = self._slopes[k]
+        q = self.waypoints[k] + (s1 - self._breaks[k])[:, None] * dq
+        ddq = np.zeros_like(q)
+        if scalar:
+            return JointPathSample(q[0], dq[0], ddq[0])
+        return JointPathSample(q, dq, ddq)

@@ -1,0 +1,171 @@
+"""Pieces of Cartesian paths: straight lines (MOVE L) and circular arcs (MOVE C).
+
+Each piece is parameterised by its own arc length ℓ ∈ [0, length] and knows its distance
+range from a point exactly (used for reach and singularity margins).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from coordspace.exceptions import PathError
+
+__all__ = ["Arc", "Line", "Piece"]
+
+
+def _point(p: object, name: str) -> tuple[float, float]:
+    arr = np.asarray(p, dtype=float)
+    if arr.shape != (2,) or not np.all(np.isfinite(arr)):
+        raise PathError(f"{name} must be a finite point [x, y] in metres, got {p!r}")
+    return float(arr[0]), float(arr[1])
+
+
+@dataclass(frozen=True)
+class Line:
+    """Straight segment from ``start`` to ``end`` [m]."""
+
+    start: tuple[float, float]
+    end: tuple[float, float]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "start", _point(self.start, "Line.start"))
+        object.__setattr__(self, "end", _point(self.end, "Line.end"))
+        if self.length == 0.0:
+            raise PathError(f"Line from {self.start} to itself has zero length")
+
+    @property
+    def length(self) -> float:
+        """Length [m]."""
+        return math.hypot(self.end[0] - self.start[0], self.end[1] - self.start[1])
+
+    @property
+    def start_tangent(self) -> np.ndarray:
+        """Unit tangent at the start, shape (2,)."""
+        return (np.asarray(self.end) - self.start) / self.length
+
+    end_tangent = start_tangent
+
+    def distance_range(self, point: np.ndarray) -> tuple[float, float, float, float]:
+        """Exact (min, max) distance from ``point`` and the arc lengths ℓ where they occur."""
+        a, d = np.asarray(self.start), np.asarray(self.end) - self.start
+        t = float(np.clip(np.dot(np.asarray(point) - a, d) / np.dot(d, d), 0.0, 1.0))
+        dmin = float(np.linalg.norm(a + t * d - point))
+        d0 = float(np.linalg.norm(a - point))
+        d1 = float(np.linalg.norm(a + d - point))
+        lmax = 0.0 if d0 >= d1 else self.length
+        return dmin, max(d0, d1), t * self.length, lmax
+
+
+@dataclass(frozen=True)
+class Arc:
+    """Circular arc of a centre, a radius and a signed sweep.
+
+    Attributes:
+        center: Centre [m].
+        radius: Radius [m], > 0.
+        start_angle: Angle of the start point seen from the centre [rad].
+        sweep: Signed angle swept [rad], positive counter-clockwise, 0 < |sweep| < 2π.
+    """
+
+    center: tuple[float, float]
+    radius: float
+    start_angle: float
+    sweep: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "center", _point(self.center, "Arc.center"))
+        for name in ("radius", "start_angle", "sweep"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise PathError(f"Arc.{name} must be a finite number, got {value!r}")
+            object.__setattr__(self, name, float(value))
+        if self.radius <= 0:
+            raise PathError(f"Arc.radius must be > 0 m, got {self.radius!r}")
+        if not 0 < abs(self.sweep) < 2 * math.pi:
+            raise PathError(f"Arc.sweep must satisfy 0 < |sweep| < 2π rad, got {self.sweep!r}")
+
+    @classmethod
+    def through(cls, start: object, via: object, end: object) -> Arc:
+        """The arc from ``start`` through ``via`` to ``end`` (the MOVE C primitive).
+
+        Raises:
+            PathError: The three points are collinear or two of them coincide.
+        """
+        p0, p1, p2 = (np.asarray(_point(p, n)) for p, n in
+                      ((start, "arc start"), (via, "arc via"), (end, "arc end")))
+        scale = max(np.linalg.norm(p1 - p0), np.linalg.norm(p2 - p1), np.linalg.norm(p2 - p0))
+        d1, d2 = p1 - p0, p2 - p0
+        cross = d1[0] * d2[1] - d1[1] * d2[0]
+        if scale == 0 or abs(cross) <= 1e-12 * scale * scale:
+            raise PathError(
+                f"arc through {tuple(p0)}, {tuple(p1)}, {tuple(p2)}: the points are collinear "
+                "or coincide; give a via point off the chord"
+            )
+        # circumcentre
+        b1, b2 = np.dot(d1, d1) / 2, np.dot(d2, d2) / 2
+        c = p0 + np.array([b1 * d2[1] - b2 * d1[1], d1[0] * b2 - d2[0] * b1]) / cross
+        radius = float(np.linalg.norm(p0 - c))
+        a0 = math.atan2(p0[1] - c[1], p0[0] - c[0])
+        a2 = math.atan2(p2[1] - c[1], p2[0] - c[0])
+        ccw = cross > 0
+        sweep = (a2 - a0) % (2 * math.pi) if ccw else -((a0 - a2) % (2 * math.pi))
+        return cls(center=(float(c[0]), float(c[1])), radius=radius, start_angle=a0, sweep=sweep)
+
+    @property
+    def length(self) -> float:
+        """Length [m]."""
+        return self.radius * abs(self.sweep)
+
+    def _at(self, angle: float) -> np.ndarray:
+        return np.asarray(self.center) + self.radius * np.array([math.cos(angle), math.sin(angle)])
+
+    @property
+    def start(self) -> tuple[float, float]:
+        """Start point [m]."""
+        return tuple(self._at(self.start_angle))
+
+    @property
+    def end(self) -> tuple[float, float]:
+        """End point [m]."""
+        return tuple(self._at(self.start_angle + self.sweep))
+
+    def _tangent(self, angle: float) -> np.ndarray:
+        sign = 1.0 if self.sweep > 0 else -1.0
+        return sign * np.array([-math.sin(angle), math.cos(angle)])
+
+    @property
+    def start_tangent(self) -> np.ndarray:
+        """Unit tangent at the start, shape (2,)."""
+        return self._tangent(self.start_angle)
+
+    @property
+    def end_tangent(self) -> np.ndarray:
+        """Unit tangent at the end, shape (2,)."""
+        return self._tangent(self.start_angle + self.sweep)
+
+    def distance_range(self, point: np.ndarray) -> tuple[float, float, float, float]:
+        """Exact (min, max) distance from ``point`` and the arc lengths ℓ where they occur."""
+        point = np.asarray(point, dtype=float)
+        rel = point - self.center
+        candidates = [0.0, abs(self.sweep)]
+        if np.hypot(*rel) > 0:
+            toward = math.atan2(rel[1], rel[0])
+            for target in (toward, toward + math.pi):
+                # angular offset from the start, in the sweep's direction
+                off = (target - self.start_angle) % (2 * math.pi)
+                if self.sweep < 0:
+                    off = (self.start_angle - target) % (2 * math.pi)
+                if off <= abs(self.sweep):
+                    candidates.append(off)
+        sign = 1.0 if self.sweep > 0 else -1.0
+        dists = [float(np.linalg.norm(self._at(self.start_angle + sign * o) - point))
+                 for o in candidates]
+        i_min, i_max = int(np.argmin(dists)), int(np.argmax(dists))
+        return (dists[i_min], dists[i_max], candidates[i_min] * self.radius,
+                candidates[i_max] * self.radius)
+
+
+Piece = Line | Arc

@@ -1,0 +1,106 @@
+r"""Rigid-body dynamics of planar arms, vectorised over N configurations.
+
+Link j has mass :math:`m_j`, its centre of mass at distance :math:`c_j` along the link from
+joint j, and inertia :math:`I_j` about the centre of mass. Gravity g acts along −y of the
+plane. The recursive Newton–Euler algorithm gives
+
+.. math::
+
+    \tau = M(q)\ddot q + C(q, \dot q)\dot q + g(q),
+
+to which :meth:`PlanarArm.inverse_dynamics` adds friction. The mass matrix is assembled from
+the centre-of-mass Jacobians, :math:`M = \sum_j m_j J_{v,j}^T J_{v,j} + I_j J_{\omega,j}^T
+J_{\omega,j}`, independently of the recursion.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from coordspace.robots.kinematics import _as_configurations, absolute_angles
+
+if TYPE_CHECKING:
+    from coordspace.robots.arm import PlanarArm
+
+__all__ = ["mass_matrix", "rnea"]
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Z component of the cross product of planar vectors, shape (..., 2) → (...)."""
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def rnea(
+    arm: PlanarArm, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, gravity: float
+) -> np.ndarray:
+    """Recursive Newton–Euler inverse dynamics without friction.
+
+    Args:
+        arm: The arm.
+        q: Joint angles [rad], shape (N, n) or (n,).
+        dq: Joint velocities [rad/s], same shape.
+        ddq: Joint accelerations [rad/s²], same shape.
+        gravity: Gravity along −y [m/s²].
+
+    Returns:
+        Joint torques [N m], same shape.
+    """
+    q2, single = _as_configurations(arm, q)
+    dq2, _ = _as_configurations(arm, dq, "dq")
+    ddq2, _ = _as_configurations(arm, ddq, "ddq")
+    n_pts, n = q2.shape
+    phi = absolute_angles(arm, q2)
+    omega = np.cumsum(dq2, axis=1)
+    alpha = np.cumsum(ddq2, axis=1)
+    u = np.stack((np.cos(phi), np.sin(phi)), axis=-1)  # (N, n, 2) along each link
+    e = np.stack((-u[..., 1], u[..., 0]), axis=-1)  # normal to each link
+    lengths, coms, masses, inertias = arm.lengths, arm.coms, arm.masses, arm.inertias
+
+    # forward pass: accelerations of joint points and centres of mass (gravity as base accel.)
+    acc_joint = np.zeros((n_pts, 2))
+    acc_joint[:, 1] = gravity
+    acc_com = np.empty((n_pts, n, 2))
+    for j in range(n):
+        tangential = alpha[:, j, None] * e[:, j]
+        centripetal = -(omega[:, j, None] ** 2) * u[:, j]
+        acc_com[:, j] = acc_joint + coms[j] * (tangential + centripetal)
+        acc_joint = acc_joint + lengths[j] * (tangential + centripetal)
+
+    # backward pass: force and moment that link j-1 exerts on link j at joint j
+    force = np.zeros((n_pts, 2))
+    moment = np.zeros(n_pts)
+    tau = np.empty((n_pts, n))
+    for j in range(n - 1, -1, -1):
+        inertial = masses[j] * acc_com[:, j]
+        moment = (
+            inertias[j] * alpha[:, j]
+            + moment
+            + _cross(coms[j] * u[:, j], inertial)
+            + _cross(lengths[j] * u[:, j], force)
+        )
+        force = inertial + force
+        tau[:, j] = moment
+    return tau[0] if single else tau
+
+
+def mass_matrix(arm: PlanarArm, q: np.ndarray) -> np.ndarray:
+    """Joint-space mass matrix [kg m²], shape (N, n, n) or (n, n)."""
+    q2, single = _as_configurations(arm, q)
+    n_pts, n = q2.shape
+    phi = absolute_angles(arm, q2)
+    e = np.stack((-np.sin(phi), np.cos(phi)), axis=-1)  # (N, n, 2)
+    lengths, coms, masses, inertias = arm.lengths, arm.coms, arm.masses, arm.inertias
+    mass = np.zeros((n_pts, n, n))
+    for j in range(n):
+        # velocity Jacobian of the centre of mass of link j: column k ≤ j
+        jv = np.zeros((n_pts, 2, n))
+        tip = coms[j] * e[:, j]
+        for k in range(j, -1, -1):
+            jv[:, :, k] = tip
+            if k > 0:
+                tip = tip + lengths[k - 1] * e[:, k - 1]
+        mass += masses[j] * np.einsum("nik,nil->nkl", jv, jv)
+        mass[:, : j + 1, : j + 1] += inertias[j]
+    return mass[0] if single else mass

@@ -1,0 +1,103 @@
+"""The task: two arms, each with its end-effector path, a safety margin and a coordination.
+
+These value objects sit at the level of robots and paths, so that every higher layer
+(coordination space, timing, planning) can take a :class:`Scenario`; :mod:`coordspace.io`
+reads them from YAML files.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from coordspace.exceptions import ModelError
+from coordspace.paths.cartesian import CartesianPath
+from coordspace.paths.joint import SINGULARITY_TOLERANCE, JointPath
+from coordspace.robots.arm import PlanarArm
+
+__all__ = ["Coordination", "RobotTask", "Scenario"]
+
+
+@dataclass(frozen=True)
+class RobotTask:
+    """One robot and the path its end effector must follow.
+
+    Attributes:
+        arm: The arm (its ``name`` names the robot in every output).
+        path: The end-effector path.
+        path_speed_limit: Largest end-effector speed along the path [m/s], or None.
+        singularity_tolerance: Smallest admissible |sin θ2| along the path.
+    """
+
+    arm: PlanarArm
+    path: CartesianPath
+    path_speed_limit: float | None = None
+    singularity_tolerance: float = SINGULARITY_TOLERANCE
+    _joint_path: list = field(default_factory=list, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        v = self.path_speed_limit
+        if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise ModelError("path_speed_limit", v, "must be > 0 [m/s]")
+
+    @property
+    def name(self) -> str:
+        """The robot's name."""
+        return self.arm.name
+
+    @property
+    def joint_path(self) -> JointPath:
+        """The joint path θ(s) (built and validated on first use)."""
+        if not self._joint_path:
+            self._joint_path.append(JointPath(self.arm, self.path, self.singularity_tolerance))
+        return self._joint_path[0]
+
+
+@dataclass(frozen=True)
+class Coordination:
+    """How the two robots are coordinated.
+
+    Attributes:
+        curve: s2 as an expression of s1 (e.g. ``"s1**2"``), or None when not given.
+    """
+
+    curve: str | None = None
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Two robots sharing a plane.
+
+    Attributes:
+        robots: Robot 1 and robot 2.
+        safety_margin: Required clearance d0 between the capsule surfaces [m], ≥ 0.
+        gravity: Gravity along −y of the plane [m/s²]; 0 for horizontal (SCARA) arms.
+        name: Scenario name.
+        coordination: The coordination settings.
+    """
+
+    robots: tuple[RobotTask, RobotTask]
+    safety_margin: float = 0.0
+    gravity: float = 0.0
+    name: str = "scenario"
+    coordination: Coordination = field(default_factory=Coordination)
+
+    def __post_init__(self) -> None:
+        robots = tuple(self.robots)
+        if len(robots) != 2:
+            raise ModelError("robots", len(robots), "must be exactly two robots")
+        object.__setattr__(self, "robots", robots)
+        if not (math.isfinite(self.safety_margin) and self.safety_margin >= 0):
+            raise ModelError("safety_margin", self.safety_margin, "must be ≥ 0 [m]")
+        if robots[0].name == robots[1].name:
+            raise ModelError("robots[1].name", robots[1].name, "must differ from robot 1's name")
+
+    @property
+    def arms(self) -> tuple[PlanarArm, PlanarArm]:
+        """The two arms."""
+        return self.robots[0].arm, self.robots[1].arm
+
+    @property
+    def joint_paths(self) -> tuple[JointPath, JointPath]:
+        """The two joint paths."""
+        return self.robots[0].joint_path, self.robots[1].joint_path
