@@ -134,12 +134,12 @@ class CartesianPath:
 
     @property
     def breakpoints(self) -> np.ndarray:
-        """S at the ends of the pieces, shape (K+1,), from 0 to 1."""
+        """s at the ends of the pieces, shape (K+1,), from 0 to 1."""
         return self._data["breaks"].copy()
 
     @property
     def corners(self) -> np.ndarray:
-        """S at junctions where the tangent turns (tangent discontinuities), shape (C,)."""
+        """s at junctions where the tangent turns (tangent discontinuities), shape (C,)."""
         out = []
         for k in range(1, len(self.pieces)):
             t0, t1 = self.pieces[k - 1].end_tangent, self.pieces[k].start_tangent

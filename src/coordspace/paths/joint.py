@@ -69,12 +69,12 @@ class ArmPath(ABC):
     @property
     @abstractmethod
     def breakpoints(self) -> np.ndarray:
-        """S at the junctions of smooth pieces (derivatives may jump there), from 0 to 1."""
+        """s at the junctions of smooth pieces (derivatives may jump there), from 0 to 1."""
 
     @property
     @abstractmethod
     def corners(self) -> np.ndarray:
-        """S where the path's tangent is discontinuous."""
+        """s where the path's tangent is discontinuous."""
 
     def q(self, s: np.ndarray) -> np.ndarray:
         """θ(s) [rad], shape (N, n) or (n,)."""
@@ -92,36 +92,52 @@ class ArmPath(ABC):
         """Joint points (base, elbows, end effector) along the path [m], shape (N, n+1, 2)."""
         return self.arm.forward_kinematics(self.q(s))
 
+    @abstractmethod
+    def point_speed_bound(self) -> float:
+        """A safe upper bound L of the speed of any point of the arm per unit s [m].
+
+        The distance between this arm and anything else changes by at most L |Δs|.
+        """
+
     def _sample_grid(self) -> np.ndarray:
         return np.unique(np.concatenate((np.linspace(0.0, 1.0, _SAMPLES + 1), self.breakpoints)))
+
+    def _extremum_grid(self) -> np.ndarray:
+        """The sample grid with every interior extremum of every joint added.
+
+        Between two consecutive points of this grid each θ_j is monotone (as far as the
+        sampling resolves sign changes of θ'_j), so extremes and crossings can be read off it.
+        """
+        cached = getattr(self, "_extremum_grid_cache", None)
+        if cached is not None:
+            return cached
+        grid = self._sample_grid()
+        d = self.evaluate(grid).dq
+        scale = np.max(np.abs(d), axis=0)
+        extra = []
+        for j in range(self.arm.n_joints):
+            dj = np.where(np.abs(d[:, j]) <= 1e-9 * scale[j], 0.0, d[:, j])  # rounding noise
+            for i in np.flatnonzero(np.sign(dj[:-1]) * np.sign(dj[1:]) < 0):
+                extra.append(brentq(lambda x, j=j: float(self.evaluate(x).dq[j]),
+                                    grid[i], grid[i + 1], xtol=1e-15))
+        out = np.unique(np.concatenate((grid, extra)))
+        self._extremum_grid_cache = out
+        return out
 
     def joint_ranges(self) -> np.ndarray:
         """Minimum and maximum of each joint along the path [rad], shape (n, 2).
 
         Extrema inside a smooth piece are located by root finding on θ'_j(s).
         """
-        grid = self._sample_grid()
-        smp = self.evaluate(grid)
-        out = np.empty((self.arm.n_joints, 2))
-        breaks = self.breakpoints
-        for j in range(self.arm.n_joints):
-            values = list(smp.q[:, j])
-            d = smp.dq[:, j]
-            for i in np.flatnonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0):
-                a, b = grid[i], grid[i + 1]
-                if np.any((breaks > a) & (breaks < b)):
-                    continue
-                root = brentq(lambda x, j=j: float(self.evaluate(x).dq[j]), a, b, xtol=1e-14)
-                values.append(float(self.evaluate(root).q[j]))
-            out[j] = min(values), max(values)
-        return out
+        q = self.evaluate(self._extremum_grid()).q
+        return np.stack((q.min(axis=0), q.max(axis=0)), axis=1)
 
     def joint_limit_violations(self) -> list[JointLimitViolation]:
         """Intervals of s where a joint leaves its limits (empty when the arm has none)."""
         limits = self.arm.joint_limits
         if limits is None:
             return []
-        grid = self._sample_grid()
+        grid = self._extremum_grid()
         q = self.evaluate(grid).q
         out = []
         for j, (lower, upper) in enumerate(limits):
@@ -205,12 +221,12 @@ class JointPath(ArmPath):
 
     @property
     def breakpoints(self) -> np.ndarray:
-        """S at the junctions of the path's pieces."""
+        """s at the junctions of the path's pieces."""
         return self.path.breakpoints
 
     @property
     def corners(self) -> np.ndarray:
-        """S at the path's corners (tangent discontinuities)."""
+        """s at the path's corners (tangent discontinuities)."""
         return self.path.corners
 
     @property
@@ -233,6 +249,26 @@ class JointPath(ArmPath):
         """Smallest distance [m] of the path from the edges of the reachable annulus."""
         inner, outer = self.arm.reach
         return min(outer - self._r_max, self._r_min - inner)
+
+    def point_speed_bound(self) -> float:
+        r"""A safe upper bound L of the speed of any point of the arm per unit s [m].
+
+        Every point of the arm satisfies |dp/ds| ≤ L for all s in [0, 1], not only at samples.
+        The end effector moves at exactly the path length per unit s; the elbow at
+        :math:`l_1 |\theta_1'|` with :math:`\theta_1 = \operatorname{atan2}(y, x) - \beta(r)`,
+        :math:`|d\,\operatorname{atan2}/ds| \le L_{path} / r` and, by the law of cosines,
+        :math:`|\beta'(r)| = |r^2 - l_1^2 + l_2^2| / (2 l_1 l_2 r |\sin\theta_2|)`, bounded
+        with the exact ranges of r and |sin θ2| along the path and :math:`|r'| \le L_{path}`.
+        Points of link 2 move no faster than its end points.
+        """
+        l1, l2 = self.arm.lengths
+        length = self.path.length
+        r_lo, r_hi = self._r_min, self._r_max
+        sin_min = self.singularity_margin[0]
+        # |r² − l1² + l2²| is largest at an end of [r_lo, r_hi] (it is monotone in r²)
+        num = max(abs(r_lo**2 - l1**2 + l2**2), abs(r_hi**2 - l1**2 + l2**2))
+        theta1_rate = length * (1.0 / r_lo + num / (2 * l1 * l2 * r_lo * sin_min))
+        return max(length, float(l1 * theta1_rate))
 
     def evaluate(self, s: np.ndarray) -> JointPathSample:
         """θ(s), θ'(s), θ''(s) [rad], exact; shapes (N, 2) or (2,) for scalar ``s``."""
@@ -286,14 +322,23 @@ class JointSpacePath(ArmPath):
         if check_limits:
             self.check_joint_limits()
 
+    def point_speed_bound(self) -> float:
+        """The largest speed of any point of the arm per unit s [m], exact.
+
+        θ' is constant on each piece, so link i's absolute angle φ_i turns at |Σ_{k≤i} θ'_k|
+        and a joint point moves at most at Σ_i l_i |φ_i'|.
+        """
+        rates = np.abs(np.cumsum(self._slopes, axis=1))  # (pieces, n): |φ_i'| per piece
+        return float(np.max(np.cumsum(rates * self.arm.lengths, axis=1)))
+
     @property
     def breakpoints(self) -> np.ndarray:
-        """S at the waypoints."""
+        """s at the waypoints."""
         return self._breaks.copy()
 
     @property
     def corners(self) -> np.ndarray:
-        """S at interior waypoints where the joint-space direction changes."""
+        """s at interior waypoints where the joint-space direction changes."""
         d = self._slopes / np.linalg.norm(self._slopes, axis=1, keepdims=True)
         turn = np.linalg.norm(d[1:] - d[:-1], axis=1) > 1e-12
         return self._breaks[1:-1][turn]

@@ -7,6 +7,7 @@ range from a point exactly (used for reach and singularity margins).
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -79,7 +80,8 @@ class Arc:
         object.__setattr__(self, "center", _point(self.center, "Arc.center"))
         for name in ("radius", "start_angle", "sweep"):
             value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value):
+            if (isinstance(value, bool) or not isinstance(value, numbers.Real)
+                    or not math.isfinite(value)):
                 raise PathError(f"Arc.{name} must be a finite number, got {value!r}")
             object.__setattr__(self, name, float(value))
         if self.radius <= 0:

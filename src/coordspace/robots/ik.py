@@ -25,8 +25,9 @@ if TYPE_CHECKING:
 
 __all__ = ["inverse_kinematics", "to_base_frame"]
 
-#: Relative slack on the reach annulus: points this close outside are clamped onto it.
-REACH_TOLERANCE = 1e-12
+#: Slack on |cos θ2| ≤ 1: targets this close outside the annulus are clamped onto its edge.
+#: (A distance r = outer (1 + ε) gives |cos θ2| ≈ 1 + ε (l1 + l2)² / (l1 l2).)
+REACH_TOLERANCE = 1e-9
 
 
 def to_base_frame(arm: PlanarArm, points: np.ndarray) -> np.ndarray:
@@ -80,5 +81,6 @@ def inverse_kinematics(arm: PlanarArm, point: np.ndarray, elbow: str) -> np.ndar
     theta2 = np.arctan2(sin2, cos2)
     theta1 = np.arctan2(local[:, 1], local[:, 0]) - np.arctan2(l2 * sin2, l1 + l2 * cos2)
     theta1 = np.mod(theta1 + np.pi, 2 * np.pi) - np.pi
+    theta1 = np.where(theta1 >= np.pi, theta1 - 2 * np.pi, theta1)  # mod can round up to π
     q = np.stack((theta1, theta2), axis=1)
     return q[0] if single else q
