@@ -11,6 +11,8 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
 from coordspace import __version__
 from coordspace.exceptions import CoordspaceError
 
@@ -34,6 +36,78 @@ def _cmd_check(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     print(scenario_summary(scenario))
     print("ok: the scenario is valid")
+    return 0
+
+
+def _map_report(cmap) -> list[str]:
+    """Lines describing a mapped coordination space."""
+    from coordspace.cspace.certify import COLLIDING, FREE, UNCERTAIN
+
+    dmap, cert = cmap.distance_map, cmap.certificate
+    names = cmap.space.names
+    i, j = np.unravel_index(int(np.argmin(dmap.distance)), dmap.distance.shape)
+    l1, l2 = dmap.link_pair(i, j)
+    n_cells = cert.status.size
+    lines = [
+        f"coordination space: {len(dmap.s1)} × {len(dmap.s2)} grid, safety margin "
+        f"{dmap.safety_margin * 1000:g} mm, map {cmap.seconds[0] * 1000:.1f} ms, "
+        f"certification {cmap.seconds[1] * 1000:.1f} ms",
+        f"  collision region: {dmap.collision_fraction * 100:.2f}% of CS (sampled); cells "
+        f"certified free {cert.count(FREE) / n_cells * 100:.2f}%, colliding "
+        f"{cert.count(COLLIDING) / n_cells * 100:.2f}%, uncertain "
+        f"{cert.count(UNCERTAIN) / n_cells * 100:.3f}% (refined to {cert.tolerance:g})",
+        f"  minimum distance: {dmap.min_distance * 1000:.2f} mm at s1 = {dmap.s1[i]:.4f}, "
+        f"s2 = {dmap.s2[j]:.4f} (link {l1 + 1} of robot 1 ({names[0]}), link {l2 + 1} of "
+        f"robot 2 ({names[1]}))",
+        f"  components: {len(cmap.components)}",
+    ]
+    lines += [f"    {c.describe(names)}" for c in cmap.components]
+    lines.append("  monotone collision-free curve from (0, 0) to (1, 1): "
+                 + ("exists (certified)" if cmap.monotone.exists else "none"))
+    return lines
+
+
+def _write_map_outputs(cmap, out: Path, curves: dict) -> list[Path]:
+    """cspace.png, dr_space.png and map.npz into ``out``."""
+    import matplotlib.pyplot as plt
+
+    from coordspace.io.atomic import atomic_path
+    from coordspace.viz.cspace import plot_cspace, plot_dr_space
+
+    dmap, cert = cmap.distance_map, cmap.certificate
+    out.mkdir(parents=True, exist_ok=True)
+    if cmap.monotone.exists:
+        curves = {**curves, "certified free, widest clearance": cmap.monotone.points}
+    fig, ax = plt.subplots(figsize=(6, 5.5))
+    plot_cspace(dmap, ax=ax, curves=curves, certificate=cert)
+    written = [_save_figure(fig, out / "cspace.png")]
+    plt.close(fig)
+    fig = plt.figure(figsize=(7, 5.5))
+    plot_dr_space(dmap, ax=fig.add_subplot(projection="3d"))
+    written.append(_save_figure(fig, out / "dr_space.png"))
+    plt.close(fig)
+    with atomic_path(out / "map.npz") as tmp:
+        np.savez_compressed(tmp, s1=dmap.s1, s2=dmap.s2, distance=dmap.distance,
+                            closest_pair=dmap.closest_pair, n_links=np.array(dmap.n_links),
+                            safety_margin=dmap.safety_margin,
+                            lipschitz=np.array(dmap.lipschitz), cell_status=cert.status,
+                            cell_lower_bound=cert.lower_bound)
+    written.append(out / "map.npz")
+    return written
+
+
+def _cmd_map(args: argparse.Namespace) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from coordspace.cspace.analysis import map_coordination_space
+    from coordspace.io import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    cmap = map_coordination_space(scenario, resolution=args.resolution)
+    print("\n".join(_map_report(cmap)))
+    written = _write_map_outputs(cmap, Path(args.output), {"s2 = s1": lambda x: (x, x)})
+    print("wrote " + ", ".join(str(p) for p in written))
     return 0
 
 
@@ -61,7 +135,34 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     _save_figure(fig, out / "workspace.png")
     plt.close(fig)
     print(f"wrote {out / 'scenario.yaml'} and {out / 'workspace.png'}")
+
+    from coordspace.cspace.analysis import map_coordination_space
+    from coordspace.cspace.certify import clearance_along
+
+    cmap = map_coordination_space(scenario, resolution=400)
+    print("\n".join(_map_report(cmap)))
+    curves = {"s2 = s1 (straight)": lambda x: (x, x), "s2 = s1² (the paper's)": lambda x: (x, x**2)}
+    for label, curve in curves.items():
+        c = clearance_along(cmap.space, curve)
+        verdict = ("certified clear" if c.is_clear(scenario.safety_margin)
+                   else "collides" if c.sampled_minimum <= scenario.safety_margin
+                   else "not certified")
+        print(f"  along {label}: minimum distance {c.sampled_minimum * 1000:.2f} mm at "
+              f"s1 = {c.s1:.4f}, s2 = {c.s2:.4f}; certified lower bound "
+              f"{c.lower_bound * 1000:.2f} mm: {verdict}")
+    written = _write_map_outputs(cmap, out, curves)
+    print("wrote " + ", ".join(str(p) for p in written))
     return 0
+
+
+def _resolution(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer ≥ 2, got {text!r}") from None
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"must be an integer ≥ 2, got {value}")
+    return value
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -75,6 +176,12 @@ def build_parser() -> argparse.ArgumentParser:
     check = sub.add_parser("check", help="validate a scenario file and summarise each robot")
     check.add_argument("scenario", help="scenario file (YAML)")
     check.set_defaults(func=_cmd_check)
+    cmap = sub.add_parser("map", help="map the coordination space of a scenario")
+    cmap.add_argument("scenario", help="scenario file (YAML)")
+    cmap.add_argument("-o", "--output", default="coordspace-map", help="output folder")
+    cmap.add_argument("--resolution", type=_resolution, default=400,
+                      help="grid points per axis (default 400)")
+    cmap.set_defaults(func=_cmd_map)
     demo = sub.add_parser("demo", help="run the embedded two-SCARA demo")
     demo.add_argument("-o", "--output", default="coordspace-demo",
                       help="output folder (default: ./coordspace-demo/)")

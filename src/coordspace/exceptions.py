@@ -10,8 +10,10 @@ from collections.abc import Sequence
 
 __all__ = [
     "CoordspaceError",
+    "EndpointCollisionError",
     "JointLimitError",
     "ModelError",
+    "NoCoordinationError",
     "PathError",
     "ScenarioError",
     "SingularityError",
@@ -159,3 +161,55 @@ class JointLimitError(CoordspaceError, ValueError):
             f"{self.upper:.6g}] rad for s in [{self.s_start:.6g}, {self.s_end:.6g}] "
             f"(reaching {self.value:.6g} rad)"
         )
+
+
+class EndpointCollisionError(CoordspaceError, ValueError):
+    """The start (s1 = s2 = 0) or goal (s1 = s2 = 1) configuration violates the margin.
+
+    Attributes:
+        where: ``"start"`` or ``"goal"``.
+        robots: Names of robot 1 and robot 2.
+        links: The closest link pair, (link of robot 1, link of robot 2), 0-based.
+        distance: Capsule distance of that pair [m] (negative: penetration depth).
+        safety_margin: The required clearance d0 [m].
+    """
+
+    def __init__(
+        self,
+        where: str,
+        robots: tuple[str, str],
+        links: tuple[int, int],
+        distance: float,
+        safety_margin: float,
+    ):
+        self.where = where
+        self.robots = robots
+        self.links = links
+        self.distance = float(distance)
+        self.safety_margin = float(safety_margin)
+        s = "0" if where == "start" else "1"
+        if distance < 0:
+            state = f"penetrate each other by {-distance * 1000:.3g} mm"
+        else:
+            state = (f"are only {distance * 1000:.3g} mm apart, less than the safety margin "
+                     f"{safety_margin * 1000:.3g} mm")
+        super().__init__(
+            f"the {where} configuration (s1 = s2 = {s}) is in collision: link {links[0] + 1} "
+            f"of robot 1 ({robots[0]}) and link {links[1] + 1} of robot 2 ({robots[1]}) {state}; "
+            f"move the {where} points of the paths apart"
+        )
+
+
+class NoCoordinationError(CoordspaceError):
+    """No monotone collision-free coordination curve joins (0, 0) to (1, 1) (deadlock).
+
+    Attributes:
+        components: Descriptions of the blocking collision components.
+        largest_feasible_margin: The largest safety margin [m] for which a monotone free
+            curve exists at the map's resolution (negative: none exists even at zero margin).
+    """
+
+    def __init__(self, message: str, components: tuple = (), largest_feasible_margin=None):
+        self.components = components
+        self.largest_feasible_margin = largest_feasible_margin
+        super().__init__(message)

@@ -13,6 +13,7 @@ pieces, the derivatives are those of the following piece.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -201,6 +202,21 @@ class CartesianPath:
     def position(self, s: np.ndarray) -> np.ndarray:
         """G(s) [m], shape (N, 2) or (2,)."""
         return self.evaluate(s).position
+
+    def distance_ranges(self, point: object, chunks_per_piece: int) -> np.ndarray:
+        """Exact (min, max) distance [m] from ``point`` over equal chunks of every piece.
+
+        Returns:
+            Array of shape (pieces · chunks_per_piece, 2).
+        """
+        point = np.asarray(point, dtype=float)
+        out = []
+        for piece in self.pieces:
+            edges = np.linspace(0.0, piece.length, chunks_per_piece + 1)
+            for lo, hi in itertools.pairwise(edges):
+                dmin, dmax, _, _ = piece.sub(lo, hi).distance_range(point)
+                out.append((dmin, dmax))
+        return np.array(out)
 
     def distance_range(self, point: object) -> tuple[float, float, float, float]:
         """Exact (min, max) distance [m] of the path from ``point`` and the s where they occur."""

@@ -254,21 +254,27 @@ class JointPath(ArmPath):
         r"""A safe upper bound L of the speed of any point of the arm per unit s [m].
 
         Every point of the arm satisfies |dp/ds| ≤ L for all s in [0, 1], not only at samples.
-        The end effector moves at exactly the path length per unit s; the elbow at
-        :math:`l_1 |\theta_1'|` with :math:`\theta_1 = \operatorname{atan2}(y, x) - \beta(r)`,
-        :math:`|d\,\operatorname{atan2}/ds| \le L_{path} / r` and, by the law of cosines,
-        :math:`|\beta'(r)| = |r^2 - l_1^2 + l_2^2| / (2 l_1 l_2 r |\sin\theta_2|)`, bounded
-        with the exact ranges of r and |sin θ2| along the path and :math:`|r'| \le L_{path}`.
+        The end effector moves at exactly the path length :math:`L_p` per unit s; the elbow at
+        :math:`l_1 |\theta_1'|`. In polar coordinates (r, φ) of the end effector about the base,
+        :math:`\theta_1 = \varphi - \beta(r)` with, by the law of cosines,
+        :math:`|\beta'(r)| = |r^2 - l_1^2 + l_2^2| / (2 l_1 l_2 r |\sin\theta_2|)`; since
+        :math:`(r\varphi')^2 + r'^2 = L_p^2`, Cauchy–Schwarz gives
+        :math:`|\theta_1'| \le L_p \sqrt{1/r^2 + \beta'(r)^2}`. This is bounded on each of 64
+        chunks of every path piece with the chunk's exact range of r (and so of |sin θ2|).
         Points of link 2 move no faster than its end points.
         """
         l1, l2 = self.arm.lengths
         length = self.path.length
-        r_lo, r_hi = self._r_min, self._r_max
-        sin_min = self.singularity_margin[0]
+        ranges = self.path.distance_ranges(self.arm.base, 64)
+        r_lo, r_hi = ranges[:, 0], ranges[:, 1]
+        cos2 = np.clip(np.abs(np.stack(((r_lo**2 - l1**2 - l2**2), (r_hi**2 - l1**2 - l2**2)))
+                              / (2 * l1 * l2)).max(axis=0), 0.0, 1.0)
+        sin_min = np.maximum(np.sqrt((1 - cos2) * (1 + cos2)), self.singularity_margin[0])
         # |r² − l1² + l2²| is largest at an end of [r_lo, r_hi] (it is monotone in r²)
-        num = max(abs(r_lo**2 - l1**2 + l2**2), abs(r_hi**2 - l1**2 + l2**2))
-        theta1_rate = length * (1.0 / r_lo + num / (2 * l1 * l2 * r_lo * sin_min))
-        return max(length, float(l1 * theta1_rate))
+        num = np.maximum(np.abs(r_lo**2 - l1**2 + l2**2), np.abs(r_hi**2 - l1**2 + l2**2))
+        beta_rate = num / (2 * l1 * l2 * r_lo * sin_min)
+        theta1_rate = length * np.sqrt(1.0 / r_lo**2 + beta_rate**2)
+        return max(length, float(l1 * theta1_rate.max()))
 
     def evaluate(self, s: np.ndarray) -> JointPathSample:
         """θ(s), θ'(s), θ''(s) [rad], exact; shapes (N, 2) or (2,) for scalar ``s``."""

@@ -49,6 +49,11 @@ class Line:
 
     end_tangent = start_tangent
 
+    def sub(self, lo: float, hi: float) -> Line:
+        """The part between arc lengths ``lo`` < ``hi`` [m]."""
+        a, u = np.asarray(self.start), self.start_tangent
+        return Line(a + lo * u, a + hi * u)
+
     def distance_range(self, point: np.ndarray) -> tuple[float, float, float, float]:
         """Exact (min, max) distance from ``point`` and the arc lengths ℓ where they occur."""
         a, d = np.asarray(self.start), np.asarray(self.end) - self.start
@@ -147,6 +152,12 @@ class Arc:
     def end_tangent(self) -> np.ndarray:
         """Unit tangent at the end, shape (2,)."""
         return self._tangent(self.start_angle + self.sweep)
+
+    def sub(self, lo: float, hi: float) -> Arc:
+        """The part between arc lengths ``lo`` < ``hi`` [m]."""
+        sign = 1.0 if self.sweep > 0 else -1.0
+        return Arc(self.center, self.radius, self.start_angle + sign * lo / self.radius,
+                   sign * (hi - lo) / self.radius)
 
     def distance_range(self, point: np.ndarray) -> tuple[float, float, float, float]:
         """Exact (min, max) distance from ``point`` and the arc lengths ℓ where they occur."""

@@ -1,0 +1,59 @@
+"""One call that maps a scenario's coordination space and analyses it."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+from coordspace.cspace.certify import CellCertificate, certify_cells
+from coordspace.cspace.regions import (
+    CollisionComponent,
+    MonotonePath,
+    collision_components,
+    monotone_path,
+)
+from coordspace.cspace.space import CoordinationSpace, DistanceMap
+from coordspace.scenario import Scenario
+
+__all__ = ["CoordinationMap", "map_coordination_space"]
+
+
+@dataclass(frozen=True)
+class CoordinationMap:
+    """A mapped and analysed coordination space.
+
+    Attributes:
+        space: The distance queries.
+        distance_map: d on the grid.
+        certificate: Status of every cell (free, colliding, uncertain).
+        components: Components of the cells not certified free, largest first.
+        monotone: Whether a monotone certified-free curve joins (0, 0) to (1, 1), and one.
+        seconds: Wall time of the distance map and of the certification [s].
+    """
+
+    space: CoordinationSpace
+    distance_map: DistanceMap
+    certificate: CellCertificate
+    components: tuple[CollisionComponent, ...]
+    monotone: MonotonePath
+    seconds: tuple[float, float]
+
+
+def map_coordination_space(
+    scenario: Scenario, resolution: int = 400, tolerance: float = 1e-3
+) -> CoordinationMap:
+    """Map d(s1, s2) on a grid, certify its cells and analyse the collision region.
+
+    Args:
+        scenario: The scenario.
+        resolution: Grid points per axis.
+        tolerance: Smallest cell size in s that certification refines to.
+    """
+    space = CoordinationSpace(scenario)
+    t0 = time.perf_counter()
+    dmap = space.distance_map(resolution)
+    t1 = time.perf_counter()
+    cert = certify_cells(space, dmap, tolerance=tolerance)
+    t2 = time.perf_counter()
+    comps = tuple(collision_components(dmap, cert))
+    return CoordinationMap(space, dmap, cert, comps, monotone_path(dmap, cert), (t1 - t0, t2 - t1))

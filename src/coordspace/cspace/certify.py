@@ -1,0 +1,232 @@
+r"""Certification between samples: cells of the map and coordination curves.
+
+With the Lipschitz bound of :mod:`coordspace.cspace.space`, every point of a cell of size
+h1 × h2 lies within (h1/2, h2/2) of one of its corners, so
+
+.. math:: d \ge \min_{\text{corners}} d - (L_1 h_1 + L_2 h_2)/2
+
+on the whole cell. A cell is **free** when that bound exceeds d0, **colliding** when one of
+its samples is in collision (d ≤ d0), and **uncertain** otherwise; uncertain cells are split
+in four (a quadtree) until they are decided or smaller than the tolerance.
+On a monotone curve between two samples, :math:`d \ge (d_k + d_{k+1} - L_1 Δs_1 - L_2 Δs_2)/2`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from coordspace.cspace.space import CoordinationSpace, DistanceMap
+from coordspace.exceptions import ModelError
+
+__all__ = [
+    "COLLIDING",
+    "FREE",
+    "UNCERTAIN",
+    "CellCertificate",
+    "CurveClearance",
+    "certify_cells",
+    "clearance_along",
+]
+
+FREE, COLLIDING, UNCERTAIN = 0, 1, 2
+
+#: Decrease of s between samples still taken as rounding in a monotone curve.
+MONOTONE_SLACK = 1e-12
+
+
+@dataclass(frozen=True)
+class CellCertificate:
+    """Status of each cell of a distance map's grid.
+
+    Attributes:
+        status: FREE, COLLIDING or UNCERTAIN per cell, shape (R1 − 1, R2 − 1); cell (i, j)
+            spans [s1[i], s1[i+1]] × [s2[j], s2[j+1]].
+        lower_bound: Certified lower bound of d over each cell [m], shape (R1 − 1, R2 − 1)
+            (after refinement; for colliding cells, the smallest sample).
+        evaluations: Distance evaluations spent on refinement.
+        tolerance: Smallest refined cell size in s.
+    """
+
+    status: np.ndarray
+    lower_bound: np.ndarray
+    evaluations: int
+    tolerance: float
+
+    def count(self, status: int) -> int:
+        """Number of cells with ``status``."""
+        return int(np.count_nonzero(self.status == status))
+
+
+def _corner_min(d: np.ndarray) -> np.ndarray:
+    return np.minimum(np.minimum(d[:-1, :-1], d[1:, :-1]), np.minimum(d[:-1, 1:], d[1:, 1:]))
+
+
+def certify_cells(
+    space: CoordinationSpace,
+    dmap: DistanceMap,
+    tolerance: float = 1e-3,
+    max_evaluations: int = 4_000_000,
+) -> CellCertificate:
+    """Certify every cell of ``dmap`` free, colliding or uncertain, refining adaptively.
+
+    Args:
+        space: The coordination space that computed ``dmap``.
+        dmap: The distance map.
+        tolerance: Cells are not split below this size in s.
+        max_evaluations: Budget of distance evaluations for refinement.
+    """
+    if not tolerance > 0:
+        raise ModelError("tolerance", tolerance, "must be > 0")
+    d0 = dmap.safety_margin
+    l1, l2 = dmap.lipschitz
+    h1, h2 = np.diff(dmap.s1), np.diff(dmap.s2)
+    corner_min = _corner_min(dmap.distance)
+    slack = (l1 * h1[:, None] + l2 * h2[None, :]) / 2
+    lower = corner_min - slack
+    status = np.full(corner_min.shape, UNCERTAIN, dtype=np.int8)
+    status[lower > d0] = FREE
+    status[corner_min <= d0] = COLLIDING
+    lower = np.where(status == COLLIDING, corner_min, lower)
+
+    # quadtree over the uncertain cells, level by level, vectorised
+    idx = np.argwhere(status == UNCERTAIN)
+    x0, y0 = dmap.s1[idx[:, 0]], dmap.s2[idx[:, 1]]
+    wx, wy = h1[idx[:, 0]], h2[idx[:, 1]]
+    owner = np.arange(len(idx))
+    cmin = corner_min[idx[:, 0], idx[:, 1]]
+    leaf_lower = np.full(len(idx), np.inf)
+    decided_colliding = np.zeros(len(idx), bool)
+    evaluations = 0
+    while len(owner) and evaluations < max_evaluations:
+        split = (wx > tolerance) | (wy > tolerance)
+        if not split.any():
+            break
+        owner, x0, y0, wx, wy = owner[split], x0[split], y0[split], wx[split], wy[split]
+        cmin = cmin[split]
+        hx, hy = wx / 2, wy / 2
+        # children: 4 per cell; sample their 9-point lattice once per parent
+        ox = np.array([0, 1, 0, 1]) * 1.0
+        oy = np.array([0, 0, 1, 1]) * 1.0
+        cx = (x0[:, None] + ox * hx[:, None]).ravel()
+        cy = (y0[:, None] + oy * hy[:, None]).ravel()
+        chx, chy = np.repeat(hx, 4), np.repeat(hy, 4)
+        own = np.repeat(owner, 4)
+        lat = np.arange(3) / 2.0
+        px = (x0[:, None, None] + lat[None, :, None] * wx[:, None, None]) + 0 * lat[None, None, :]
+        py = (y0[:, None, None] + 0 * lat[None, :, None]) + lat[None, None, :] * wy[:, None, None]
+        vals = space.distance(np.clip(px.ravel(), 0, 1), np.clip(py.ravel(), 0, 1)).distance
+        evaluations += vals.size
+        vals = vals.reshape(-1, 3, 3)
+        child_min = np.stack([
+            np.minimum.reduce([vals[:, a, b], vals[:, a + 1, b], vals[:, a, b + 1],
+                               vals[:, a + 1, b + 1]])
+            for a, b in ((0, 0), (1, 0), (0, 1), (1, 1))
+        ], axis=1).ravel()
+        child_lower = child_min - (l1 * chx + l2 * chy) / 2
+        coll = child_min <= d0
+        np.logical_or.at(decided_colliding, own[coll], True)
+        np.minimum.at(leaf_lower, own[coll], child_min[coll])
+        free = child_lower > d0
+        np.minimum.at(leaf_lower, own[free], child_lower[free])
+        keep = ~(coll | free)
+        owner, x0, y0, wx, wy = own[keep], cx[keep], cy[keep], chx[keep], chy[keep]
+        cmin = child_min[keep]
+        # children of parents already known to collide need no further work
+        live = ~decided_colliding[owner]
+        owner, x0, y0, wx, wy = owner[live], x0[live], y0[live], wx[live], wy[live]
+        cmin = cmin[live]
+    unresolved = np.zeros(len(idx), bool)
+    unresolved[owner] = True
+    if len(owner):
+        np.minimum.at(leaf_lower, owner, cmin - (l1 * wx + l2 * wy) / 2)
+    sub = np.where(decided_colliding, COLLIDING, np.where(unresolved, UNCERTAIN, FREE))
+    status[idx[:, 0], idx[:, 1]] = sub
+    lower[idx[:, 0], idx[:, 1]] = np.where(np.isfinite(leaf_lower), leaf_lower,
+                                           lower[idx[:, 0], idx[:, 1]])
+    return CellCertificate(status, lower, evaluations, float(tolerance))
+
+
+@dataclass(frozen=True)
+class CurveClearance:
+    """Certified clearance along a coordination curve.
+
+    Attributes:
+        lower_bound: Guaranteed lower bound of d over the whole curve [m].
+        sampled_minimum: Smallest d at the samples [m] (an upper bound of the true minimum).
+        sigma: Curve parameter where the sampled minimum occurs.
+        s1: s1 there.
+        s2: s2 there.
+        link1: Link of robot 1 closest there (0-based).
+        link2: Link of robot 2 closest there (0-based).
+        evaluations: Distance evaluations used.
+    """
+
+    lower_bound: float
+    sampled_minimum: float
+    sigma: float
+    s1: float
+    s2: float
+    link1: int
+    link2: int
+    evaluations: int
+
+    def is_clear(self, margin: float) -> bool:
+        """Whether the whole curve is certified to keep more than ``margin`` [m]."""
+        return self.lower_bound > margin
+
+
+def clearance_along(
+    space: CoordinationSpace,
+    curve: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
+    tolerance: float = 1e-5,
+    samples: int = 257,
+    max_evaluations: int = 2_000_000,
+) -> CurveClearance:
+    """A guaranteed lower bound of the clearance along a monotone coordination curve.
+
+    Args:
+        space: The coordination space.
+        curve: σ ↦ (s1(σ), s2(σ)) for σ arrays in [0, 1], both non-decreasing in σ.
+        tolerance: Refine until the bound is within this of the sampled minimum [m].
+        samples: Initial number of samples.
+        max_evaluations: Budget of distance evaluations.
+
+    Raises:
+        ModelError: The sampled curve decreases or leaves the unit square.
+    """
+    sigma = np.linspace(0.0, 1.0, samples)
+
+    def evaluate(sig):
+        s1, s2 = (np.asarray(v, dtype=float) * np.ones_like(sig) for v in curve(sig))
+        if np.any((s1 < 0) | (s1 > 1) | (s2 < 0) | (s2 > 1)):
+            raise ModelError("curve", "leaves the unit square", "must stay in [0, 1]²")
+        return s1, s2, space.distance(s1, s2)
+
+    s1, s2, res = evaluate(sigma)
+    d, k1, k2 = res.distance, res.link1, res.link2
+    l1, l2 = space.lipschitz
+    evaluations = len(sigma)
+    while True:
+        ds1, ds2 = np.diff(s1), np.diff(s2)
+        if np.any(ds1 < -MONOTONE_SLACK) or np.any(ds2 < -MONOTONE_SLACK):
+            raise ModelError("curve", "decreasing", "must be non-decreasing in both s1 and s2")
+        bound = (d[:-1] + d[1:] - l1 * np.abs(ds1) - l2 * np.abs(ds2)) / 2
+        target = d.min() - tolerance
+        refine = np.flatnonzero(bound < target)
+        if not len(refine) or evaluations >= max_evaluations:
+            break
+        mid = (sigma[refine] + sigma[refine + 1]) / 2
+        m1, m2, mres = evaluate(mid)
+        evaluations += len(mid)
+        order = np.argsort(np.concatenate((sigma, mid)), kind="stable")
+        sigma = np.concatenate((sigma, mid))[order]
+        s1, s2 = np.concatenate((s1, m1))[order], np.concatenate((s2, m2))[order]
+        d = np.concatenate((d, mres.distance))[order]
+        k1 = np.concatenate((k1, mres.link1))[order]
+        k2 = np.concatenate((k2, mres.link2))[order]
+    i = int(np.argmin(d))
+    return CurveClearance(float(min(bound.min(), d.min())), float(d[i]), float(sigma[i]),
+                          float(s1[i]), float(s2[i]), int(k1[i]), int(k2[i]), evaluations)

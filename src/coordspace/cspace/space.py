@@ -1,0 +1,170 @@
+r"""The coordination space: minimum distance d = H(s1, s2) between the two robots (eq. 6).
+
+The coordination space (CS) is the unit square of (s1, s2); its collision region is where
+d ≤ d0, the safety margin. d is the minimum over every link pair of the capsule distance
+(segment distance minus both radii; negative: penetration depth). The (s1, s2, d) data of a
+:class:`DistanceMap` is the paper's Distance Run-length space.
+
+d is Lipschitz: every point of robot r moves at most :math:`L_r` per unit :math:`s_r`
+(:meth:`~coordspace.paths.ArmPath.point_speed_bound`), so
+
+.. math:: |d(s_1, s_2) - d(s_1', s_2')| \le L_1 |s_1 - s_1'| + L_2 |s_2 - s_2'|,
+
+which is what certifies cells and curves between samples (:mod:`coordspace.cspace.certify`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from coordspace.exceptions import EndpointCollisionError, ModelError
+from coordspace.geometry.grid import capsule_distance_grid
+from coordspace.geometry.pairs import capsule_distance_pairs
+from coordspace.scenario import Scenario
+
+__all__ = ["CoordinationSpace", "DistanceMap", "PointDistance"]
+
+
+@dataclass(frozen=True)
+class PointDistance:
+    """Distances at given (s1, s2) pairs.
+
+    Attributes:
+        distance: Minimum capsule distance [m], shape (N,).
+        link1: Link of robot 1 of the closest pair (0-based), shape (N,).
+        link2: Link of robot 2 of the closest pair (0-based), shape (N,).
+    """
+
+    distance: np.ndarray
+    link1: np.ndarray
+    link2: np.ndarray
+
+
+@dataclass(frozen=True)
+class DistanceMap:
+    """d(s1, s2) on a grid: the Distance Run-length space.
+
+    Attributes:
+        s1: Grid of robot 1's path parameter, shape (R1,), from 0 to 1.
+        s2: Grid of robot 2's path parameter, shape (R2,), from 0 to 1.
+        distance: d[i, j] at (s1[i], s2[j]) [m], shape (R1, R2).
+        closest_pair: Index i·n2 + j of the closest link pair, shape (R1, R2).
+        n_links: Number of links (n1, n2).
+        safety_margin: d0 [m].
+        lipschitz: (L1, L2), bounds of the point speeds per unit s [m].
+    """
+
+    s1: np.ndarray
+    s2: np.ndarray
+    distance: np.ndarray
+    closest_pair: np.ndarray
+    n_links: tuple[int, int]
+    safety_margin: float
+    lipschitz: tuple[float, float]
+
+    @property
+    def collision(self) -> np.ndarray:
+        """Grid points in the collision region, d ≤ d0, shape (R1, R2)."""
+        return self.distance <= self.safety_margin
+
+    @property
+    def collision_fraction(self) -> float:
+        """Area of the collision region as a fraction of CS, by the sampled grid points."""
+        return float(self.collision.mean())
+
+    @property
+    def min_distance(self) -> float:
+        """Smallest sampled distance [m]."""
+        return float(self.distance.min())
+
+    @property
+    def argmin(self) -> tuple[float, float]:
+        """(s1, s2) of the smallest sampled distance."""
+        i, j = np.unravel_index(int(np.argmin(self.distance)), self.distance.shape)
+        return float(self.s1[i]), float(self.s2[j])
+
+    def link_pair(self, i: int, j: int) -> tuple[int, int]:
+        """(link of robot 1, link of robot 2) closest at grid point (i, j)."""
+        p = int(self.closest_pair[i, j])
+        return p // self.n_links[1], p % self.n_links[1]
+
+
+def _grid(resolution: int, name: str) -> np.ndarray:
+    if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)):
+        raise ModelError(name, resolution, "must be an integer ≥ 2")
+    if resolution < 2:
+        raise ModelError(name, resolution, "must be ≥ 2")
+    return np.linspace(0.0, 1.0, int(resolution))
+
+
+class CoordinationSpace:
+    """Distance queries between the two robots of a scenario over (s1, s2).
+
+    Args:
+        scenario: The scenario (its joint paths are built and validated here).
+    """
+
+    def __init__(self, scenario: Scenario):
+        self.scenario = scenario
+        self.paths = scenario.joint_paths
+        self.radii = tuple(np.ascontiguousarray(a.radii, dtype=float) for a in scenario.arms)
+        self.safety_margin = float(scenario.safety_margin)
+        self.lipschitz = tuple(p.point_speed_bound() for p in self.paths)
+        self.n_links = tuple(a.n_joints for a in scenario.arms)
+
+    @property
+    def names(self) -> tuple[str, str]:
+        """Names of robot 1 and robot 2."""
+        return self.scenario.robots[0].name, self.scenario.robots[1].name
+
+    def points(self, robot: int, s: np.ndarray) -> np.ndarray:
+        """Joint points of ``robot`` (0 or 1) along its path [m], shape (N, n+1, 2)."""
+        return np.ascontiguousarray(self.paths[robot].points(np.asarray(s, dtype=float)))
+
+    def distance(self, s1: np.ndarray, s2: np.ndarray) -> PointDistance:
+        """Minimum capsule distance at the pairs (s1[k], s2[k]).
+
+        Args:
+            s1: Robot 1's path parameters, shape (N,).
+            s2: Robot 2's path parameters, shape (N,).
+        """
+        s1 = np.atleast_1d(np.asarray(s1, dtype=float))
+        s2 = np.atleast_1d(np.asarray(s2, dtype=float))
+        if s1.shape != s2.shape or s1.ndim != 1:
+            raise ValueError(f"s1 and s2 must have the same shape (N,), got {s1.shape}, {s2.shape}")
+        d, pair = capsule_distance_pairs(self.points(0, s1), self.radii[0],
+                                         self.points(1, s2), self.radii[1])
+        n2 = self.n_links[1]
+        return PointDistance(d, pair // n2, pair % n2)
+
+    def distance_map(
+        self,
+        resolution: int | tuple[int, int] = 300,
+        s1: np.ndarray | None = None,
+        s2: np.ndarray | None = None,
+    ) -> DistanceMap:
+        """d(s1, s2) on a grid.
+
+        Args:
+            resolution: R or (R1, R2) grid points per axis, from 0 to 1 inclusive.
+            s1: Explicit grid for robot 1 (overrides ``resolution``), shape (R1,).
+            s2: Explicit grid for robot 2, shape (R2,).
+        """
+        r1, r2 = (resolution, resolution) if np.isscalar(resolution) else resolution
+        g1 = _grid(r1, "resolution") if s1 is None else np.asarray(s1, dtype=float)
+        g2 = _grid(r2, "resolution") if s2 is None else np.asarray(s2, dtype=float)
+        d, pair = capsule_distance_grid(self.points(0, g1), self.radii[0],
+                                        self.points(1, g2), self.radii[1])
+        return DistanceMap(g1, g2, d, pair, self.n_links, self.safety_margin,
+                           self.lipschitz)  # type: ignore[arg-type]
+
+    def check_endpoints(self) -> None:
+        """Raise :class:`EndpointCollisionError` if start or goal violates the margin."""
+        res = self.distance(np.array([0.0, 1.0]), np.array([0.0, 1.0]))
+        for k, where in enumerate(("start", "goal")):
+            if res.distance[k] <= self.safety_margin:
+                raise EndpointCollisionError(
+                    where, self.names, (int(res.link1[k]), int(res.link2[k])),
+                    float(res.distance[k]), self.safety_margin)
