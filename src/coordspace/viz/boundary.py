@@ -66,9 +66,10 @@ def plot_boundary_curve(curve: BoundaryCurve, ax=None, x_range: tuple[float, flo
     ax.set_ylim(*ylim)
     ax.set_xlabel(curve.free_variable)
     ax.set_ylabel(curve.solved_for)
-    ax.set_title(f"{curve.solved_for} = {curve.A:.3g} {curve.free_variable} + {curve.B:.3g} + "
-                 f"{curve.E:.3g} / ({curve.C:.3g} {curve.free_variable} + {curve.D:.3g})",
-                 fontsize="small")
+    x_name = curve.free_variable
+    quadratic = f"{curve.F:.3g} {x_name}² + " if curve.F else ""
+    ax.set_title(f"{curve.solved_for} = {quadratic}{curve.A:.3g} {x_name} {curve.B:+.3g} "
+                 f"{curve.E:+.3g} / ({curve.C:.3g} {x_name} {curve.D:+.3g})", fontsize="small")
     return artists
 
 
