@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -67,11 +68,23 @@ def _map_report(cmap) -> list[str]:
     return lines
 
 
-def _write_map_outputs(cmap, out: Path, curves: dict) -> list[Path]:
-    """cspace.png, dr_space.png and map.npz into ``out``."""
+def _gl1(scenario, resolution: int):
+    """The paper's analytic GL1 region, or None (with a note) when it does not apply."""
+    from coordspace.cspace.gl1 import AnalyticMethodError, gl1_region
+
+    try:
+        return gl1_region(scenario, resolution=resolution)
+    except AnalyticMethodError as exc:
+        print(f"  GL1 (the paper's analytic method) does not apply: {exc}")
+        return None
+
+
+def _write_map_outputs(cmap, out: Path, curves: dict, gl1=None) -> list[Path]:
+    """cspace.png, dr_space.png, map.npz (and boundary.png with GL1) into ``out``."""
     import matplotlib.pyplot as plt
 
     from coordspace.io.atomic import atomic_path
+    from coordspace.viz.boundary import plot_boundary_curve, plot_gl1_boundaries
     from coordspace.viz.cspace import plot_cspace, plot_dr_space
 
     dmap, cert = cmap.distance_map, cmap.certificate
@@ -80,8 +93,21 @@ def _write_map_outputs(cmap, out: Path, curves: dict) -> list[Path]:
         curves = {**curves, "certified free, widest clearance": cmap.monotone.points}
     fig, ax = plt.subplots(figsize=(6, 5.5))
     plot_cspace(dmap, ax=ax, curves=curves, certificate=cert)
+    title, labels = ax.get_title(), (ax.get_xlabel(), ax.get_ylabel())
+    if gl1 is not None:
+        plot_gl1_boundaries(gl1, ax=ax, show_region=False, active_only=True, legend=False)
+        title += "\nthin dashed: the paper's GL1 boundaries (end links, d0 = 0)"
+    ax.set_title(title, fontsize=8)
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1])
     written = [_save_figure(fig, out / "cspace.png")]
     plt.close(fig)
+    if gl1 is not None and gl1.boundary_curves:
+        curve = next((c for c in gl1.boundary_curves if c.kind == "v=1"), gl1.boundary_curves[0])
+        fig, ax = plt.subplots(figsize=(5.5, 4.5))
+        plot_boundary_curve(curve, ax=ax)
+        written.append(_save_figure(fig, out / "boundary.png"))
+        plt.close(fig)
     fig = plt.figure(figsize=(7, 5.5))
     plot_dr_space(dmap, ax=fig.add_subplot(projection="3d"))
     written.append(_save_figure(fig, out / "dr_space.png"))
@@ -106,7 +132,11 @@ def _cmd_map(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     cmap = map_coordination_space(scenario, resolution=args.resolution)
     print("\n".join(_map_report(cmap)))
-    written = _write_map_outputs(cmap, Path(args.output), {"s2 = s1": lambda x: (x, x)})
+    gl1 = _gl1(scenario, args.resolution)
+    if gl1 is not None:
+        print(f"  GL1 (the paper's analytic method, end links only, d0 = 0): region "
+              f"{gl1.area * 100:.2f}% of CS in {gl1.elapsed * 1000:.1f} ms")
+    written = _write_map_outputs(cmap, Path(args.output), {"s2 = s1": lambda x: (x, x)}, gl1)
     print("wrote " + ", ".join(str(p) for p in written))
     return 0
 
@@ -150,7 +180,15 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         print(f"  along {label}: minimum distance {c.sampled_minimum * 1000:.2f} mm at "
               f"s1 = {c.s1:.4f}, s2 = {c.s2:.4f}; certified lower bound "
               f"{c.lower_bound * 1000:.2f} mm: {verdict}")
-    written = _write_map_outputs(cmap, out, curves)
+    from coordspace.cspace.gl1_compare import compare_methods
+
+    print("the paper's analytic method GL1 (end links as segments, d0 = 0) against the exact "
+          "end-link intersection region, 400 × 400 cells:")
+    print(textwrap.indent(compare_methods(scenario, resolution=400, repeats=1).table(), "  "))
+    print(f"  the exact map (every link pair, capsule radii, d0 = {scenario.safety_margin:g} m) "
+          f"has {cmap.distance_map.collision_fraction * 100:.2f}% of CS in collision: GL1 sees "
+          "end-link intersections only")
+    written = _write_map_outputs(cmap, out, curves, _gl1(scenario, 400))
     print("wrote " + ", ".join(str(p) for p in written))
     return 0
 
