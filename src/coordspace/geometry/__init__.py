@@ -2,3 +2,39 @@
 
 The bottom layer: it imports nothing else from coordspace but the exceptions.
 """
+
+from coordspace.geometry.grid import GridDistance, capsule_distance_grid, capsule_distance_grid_3d
+from coordspace.geometry.intersection import (
+    IntersectionIndices,
+    intersection_indices,
+    segments_intersect,
+)
+from coordspace.geometry.reference import capsule_distance_grid_numpy
+from coordspace.geometry.segments import (
+    SegmentClosest,
+    capsule_distance_2d,
+    capsule_distance_3d,
+    point_segment_distance,
+    segment_closest_2d,
+    segment_closest_3d,
+    segment_distance_2d,
+    segment_distance_3d,
+)
+
+__all__ = [
+    "GridDistance",
+    "IntersectionIndices",
+    "SegmentClosest",
+    "capsule_distance_2d",
+    "capsule_distance_3d",
+    "capsule_distance_grid",
+    "capsule_distance_grid_3d",
+    "capsule_distance_grid_numpy",
+    "intersection_indices",
+    "point_segment_distance",
+    "segment_closest_2d",
+    "segment_closest_3d",
+    "segment_distance_2d",
+    "segment_distance_3d",
+    "segments_intersect",
+]

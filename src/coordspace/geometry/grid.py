@@ -75,7 +75,18 @@ def _grid(points1, radii1, points2, radii2, kernel) -> GridDistance:
     distance = np.empty((points1.shape[0], points2.shape[0]))
     pair = np.empty((points1.shape[0], points2.shape[0]), dtype=np.int32)
     if distance.size:
-        kernel(points1, radii1, points2, radii2, distance, pair)
+        # the tolerances travel as arguments: numba freezes globals at compile time, and its
+        # cache would not notice a change made to them in segments.py
+        kernel(
+            points1,
+            radii1,
+            points2,
+            radii2,
+            distance,
+            pair,
+            PARALLEL_TOLERANCE,
+            TINY_LENGTH_SQUARED,
+        )
     return GridDistance(distance, pair)
 
 
@@ -124,7 +135,7 @@ def capsule_distance_grid_3d(
 
 
 @njit(cache=True)
-def _columns(points, dim):
+def _columns(points, dim, tiny):
     """Robot 2's links as structure of arrays: starts, directions, safe 1/|d|², |d|²."""
     n_samples, n_links = points.shape[0], points.shape[1] - 1
     start = np.empty((dim, n_links, n_samples))
@@ -140,7 +151,7 @@ def _columns(points, dim):
                 direction[x, j, k] = d
                 total += d * d
             length2[j, k] = total
-            inverse[j, k] = 1.0 / total if total > TINY_LENGTH_SQUARED else 0.0
+            inverse[j, k] = 1.0 / total if total > tiny else 0.0
     return start, direction, length2, inverse
 
 
@@ -150,10 +161,10 @@ def _clamp01(x):
 
 
 @njit(parallel=True, cache=True, fastmath=_FASTMATH)
-def _grid_2d(points1, radii1, points2, radii2, distance, pair):  # pragma: no cover - numba
+def _grid_2d(points1, radii1, points2, radii2, distance, pair, parallel, tiny):
     n1, n2 = points1.shape[1] - 1, points2.shape[1] - 1
     n_columns = points2.shape[0]
-    start, direction, length2, inverse = _columns(points2, 2)
+    start, direction, length2, inverse = _columns(points2, 2, tiny)
     for row in prange(points1.shape[0]):
         best = distance[row]
         best_pair = pair[row]
@@ -162,8 +173,8 @@ def _grid_2d(points1, radii1, points2, radii2, distance, pair):  # pragma: no co
             d1x = points1[row, i + 1, 0] - p1x
             d1y = points1[row, i + 1, 1] - p1y
             a = d1x * d1x + d1y * d1y
-            a_inv = 1.0 / a if a > TINY_LENGTH_SQUARED else 0.0
-            a_parallel = PARALLEL_TOLERANCE * a
+            a_inv = 1.0 / a if a > tiny else 0.0
+            a_parallel = parallel * a
             for j in range(n2):
                 radius = radii1[i] + radii2[j]
                 code = np.int32(i * n2 + j)
@@ -193,10 +204,10 @@ def _grid_2d(points1, radii1, points2, radii2, distance, pair):  # pragma: no co
 
 
 @njit(parallel=True, cache=True, fastmath=_FASTMATH)
-def _grid_3d(points1, radii1, points2, radii2, distance, pair):  # pragma: no cover - numba
+def _grid_3d(points1, radii1, points2, radii2, distance, pair, parallel, tiny):
     n1, n2 = points1.shape[1] - 1, points2.shape[1] - 1
     n_columns = points2.shape[0]
-    start, direction, length2, inverse = _columns(points2, 3)
+    start, direction, length2, inverse = _columns(points2, 3, tiny)
     for row in prange(points1.shape[0]):
         best = distance[row]
         best_pair = pair[row]
@@ -206,8 +217,8 @@ def _grid_3d(points1, radii1, points2, radii2, distance, pair):  # pragma: no co
             d1y = points1[row, i + 1, 1] - p1y
             d1z = points1[row, i + 1, 2] - p1z
             a = d1x * d1x + d1y * d1y + d1z * d1z
-            a_inv = 1.0 / a if a > TINY_LENGTH_SQUARED else 0.0
-            a_parallel = PARALLEL_TOLERANCE * a
+            a_inv = 1.0 / a if a > tiny else 0.0
+            a_parallel = parallel * a
             for j in range(n2):
                 radius = radii1[i] + radii2[j]
                 code = np.int32(i * n2 + j)
@@ -232,18 +243,12 @@ def _grid_3d(points1, radii1, points2, radii2, distance, pair):  # pragma: no co
                     denom = nx * nx + ny * ny + nz * nz
                     s = _clamp01((nx * mx + ny * my + nz * mz) / denom)
                     s = s if denom > a_parallel * e[k] else 0.0
-                    # candidate 1 from the lines' closest point, candidate 2 from s = 0
-                    t1 = _clamp01((b * s + f) * e_inv[k])
-                    s1 = _clamp01((b * t1 - c) * a_inv)
-                    t2 = _clamp01(f * e_inv[k])
-                    s2 = _clamp01((b * t2 - c) * a_inv)
-                    vx = rx + s1 * d1x - t1 * ex
-                    vy = ry + s1 * d1y - t1 * ey
-                    vz = rz + s1 * d1z - t1 * ez
-                    ux = rx + s2 * d1x - t2 * ex
-                    uy = ry + s2 * d1y - t2 * ey
-                    uz = rz + s2 * d1z - t2 * ez
-                    q = min(vx * vx + vy * vy + vz * vz, ux * ux + uy * uy + uz * uz)
+                    t = _clamp01((b * s + f) * e_inv[k])
+                    s = _clamp01((b * t - c) * a_inv)
+                    vx = rx + s * d1x - t * ex
+                    vy = ry + s * d1y - t * ey
+                    vz = rz + s * d1z - t * ez
+                    q = vx * vx + vy * vy + vz * vz
                     value = math.sqrt(q) - radius
                     old = best[k]
                     closer = first or value < old

@@ -28,7 +28,7 @@ __all__ = ["IntersectionIndices", "intersection_indices", "segments_intersect"]
 
 
 class IntersectionIndices(NamedTuple):
-    """Intersection indices of pairs of segments; arrays of the broadcast shape (...).
+    r"""Intersection indices of pairs of segments; arrays of the broadcast shape (...).
 
     Attributes:
         u: Normalised distance from P1 along P1→Q1 to the crossing of the two lines; NaN
@@ -44,6 +44,10 @@ class IntersectionIndices(NamedTuple):
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]
 
 
 def _as_segments(*points: np.ndarray) -> list[np.ndarray]:
@@ -87,10 +91,11 @@ def segments_intersect(
     """Whether segments P1→Q1 and P2→Q2 share a point, by the indices of eq. (9)–(10).
 
     The tests 0 ≤ u ≤ 1, 0 ≤ v ≤ 1 are made on the numerators against DET, without
-    division, so they are exact whenever the cross products are (e.g. for integer or
-    dyadic coordinates). Where DET = 0 the segments are parallel: they intersect when they
-    are collinear and their extents along the common line overlap (touching end to end
-    counts); a zero-length segment is a point, which intersects when it lies on the other.
+    division, so they are exact whenever the coordinate differences and cross products are
+    (e.g. for small integer or dyadic coordinates). Where DET = 0 the segments are
+    parallel: they intersect when they are collinear and their extents along the common
+    line overlap (touching end to end counts); a zero-length segment is a point, which
+    intersects when it lies on the other.
 
     Args:
         p1: Start points of the first segments [m], shape (..., 2).
@@ -127,7 +132,3 @@ def segments_intersect(
         np.any(longer != 0.0, axis=-1) | np.all(w == 0.0, axis=-1)
     )
     return crossing | (collinear & overlap)
-
-
-def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]

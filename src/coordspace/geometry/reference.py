@@ -4,9 +4,8 @@ Same contract as :func:`coordspace.geometry.grid.capsule_distance_grid`, written
 would with numpy broadcasting and no compiler: Ericson's closest-point scheme (*Real-Time
 Collision Detection*, §5.1.9) with its branches as :func:`numpy.where`, over (R1, R2)
 arrays, one link pair at a time. The denominator and numerator use Lagrange's identity
-(cross products), as the kernels do, so that near-parallel links keep their accuracy in
-2-D; in 3-D it lacks the kernels' second candidate (see :mod:`coordspace.geometry.segments`)
-and can lose digits for links parallel to about 1e-8 rad. Works for planar (dim 2) and spatial (dim 3) points.
+(cross products), as the kernels do, so that near-parallel links keep their accuracy.
+Works for planar (dim 2) and spatial (dim 3) points.
 """
 
 from __future__ import annotations
@@ -38,14 +37,21 @@ def _segment_distance(p1, d1, p2, d2) -> np.ndarray:
     n, m = _cross(d1, d2), _cross(d2, r)
     denom = n * n if n.ndim == a.ndim else _dot(n, n)
     numer = n * m if n.ndim == a.ndim else _dot(n, m)
+    point1, point2 = a <= TINY_LENGTH_SQUARED, e <= TINY_LENGTH_SQUARED
     with np.errstate(divide="ignore", invalid="ignore"):
-        a_inv = np.where(a > TINY_LENGTH_SQUARED, 1.0 / a, 0.0)
-        e_inv = np.where(e > TINY_LENGTH_SQUARED, 1.0 / e, 0.0)
+        a_inv = np.where(point1, 0.0, 1.0 / a)
+        e_inv = np.where(point2, 0.0, 1.0 / e)
         s = np.where(denom > PARALLEL_TOLERANCE * a * e, np.clip(numer / denom, 0.0, 1.0), 0.0)
+    # general case: t from s, then s again where t had to be clamped
     t = (b * s + f) * e_inv
     s = np.where(t < 0.0, np.clip(-c * a_inv, 0.0, 1.0), s)
     s = np.where(t > 1.0, np.clip((b - c) * a_inv, 0.0, 1.0), s)
     t = np.clip(t, 0.0, 1.0)
+    # segment 2 is a point: t = 0 and s its projection; segment 1 is a point: s = 0
+    s = np.where(point2, np.clip(-c * a_inv, 0.0, 1.0), s)
+    t = np.where(point2, 0.0, t)
+    t = np.where(point1, np.clip(f * e_inv, 0.0, 1.0), t)
+    s = np.where(point1, 0.0, s)
     v = r + s[..., None] * d1 - t[..., None] * d2
     return np.sqrt(_dot(v, v))
 

@@ -24,15 +24,20 @@ Robustness:
   accuracy to cancellation as the segments approach parallel; the dot-product form
   :math:`a e - b^2` has an absolute error of order ε·a·e and is meaningless once
   :math:`\sin^2\theta < ε`.
-- Parallel is relative to the lengths: :math:`|d_1 \times d_2|^2 \le 10^{-26}\, a e`
-  (:math:`\sin\theta \lesssim 10^{-13}`), then :math:`s_0 = 0`.
+- Parallel is relative to the lengths: :math:`|d_1 \times d_2|^2 \le 5 \cdot 10^{-32}\, a e`,
+  i.e. :math:`\sin\theta` at the rounding level ε, then :math:`s_0 = 0`. The threshold can
+  be that small because the cross-product form keeps :math:`s_0` meaningful down to it;
+  a larger one would cost accuracy, since the parallel start is off by up to
+  :math:`(L + d)\,\theta` for segments that are only nearly parallel.
 - Zero-length segments need no branch: the reciprocals are safe, :math:`1/a` is taken as 0
   for :math:`a \le 10^{-300}` m², so the clamped parameter is 0 and the segment is a point.
-- In 3-D, the out-of-plane offset :math:`r_n` enters :math:`s_0` with an error of order
-  :math:`ε |r_n| / \sin^2\theta`; the kernel therefore also runs the parallel start
-  :math:`s_0 = 0` and keeps the closer of the two candidates. Each candidate is a feasible
-  pair (s, t), so the result can only get closer to the exact minimum; the worst case over
-  angle and offset is then of order ε times the segment scale.
+- Near-parallel segments need no special branch either. Where :math:`s_0` is inaccurate
+  (in 3-D the offset :math:`r_n` normal to the plane of the directions adds an error of
+  order :math:`ε |r_n| / \sin^2\theta`), the distance barely depends on it: along the
+  near-parallel valley it changes by :math:`|δs|\, L \sin\theta` to first order in 2-D and
+  by the square of that over :math:`2 |r_n|` in 3-D, and clamping bounds :math:`|δs| \le 1`.
+  The distance error stays of order ε times the segment scale; the tests check this
+  against exact rational arithmetic for angles down to :math:`10^{-16}` rad.
 
 All functions are numba kernels (``cache=True``) and can be called from other kernels.
 """
@@ -55,8 +60,8 @@ __all__ = [
     "segment_distance_3d",
 ]
 
-PARALLEL_TOLERANCE = 1e-26
-"""Relative parallel test: segments are parallel when sin²θ ≤ this value."""
+PARALLEL_TOLERANCE = 5e-32
+"""Relative parallel test: segments are parallel when sin²θ ≤ this value (about ε²)."""
 
 TINY_LENGTH_SQUARED = 1e-300
 """Squared length [m²] at or below which a segment counts as a point."""
@@ -126,22 +131,12 @@ def _closest_3d(rx, ry, rz, d1x, d1y, d1z, d2x, d2y, d2z):
     s = 0.0
     if denom > PARALLEL_TOLERANCE * a * e:
         s = _clamp01((nx * mx + ny * my + nz * mz) / denom)
-    # candidate 1: the lines' closest point; candidate 2: the parallel start s = 0
-    t1 = _clamp01((b * s + f) * e_inv)
-    s1 = _clamp01((b * t1 - c) * a_inv)
-    t2 = _clamp01(f * e_inv)
-    s2 = _clamp01((b * t2 - c) * a_inv)
-    vx = rx + s1 * d1x - t1 * d2x
-    vy = ry + s1 * d1y - t1 * d2y
-    vz = rz + s1 * d1z - t1 * d2z
-    ux = rx + s2 * d1x - t2 * d2x
-    uy = ry + s2 * d1y - t2 * d2y
-    uz = rz + s2 * d1z - t2 * d2z
-    q1 = vx * vx + vy * vy + vz * vz
-    q2 = ux * ux + uy * uy + uz * uz
-    if q2 < q1:
-        return s2, t2, q2
-    return s1, t1, q1
+    t = _clamp01((b * s + f) * e_inv)
+    s = _clamp01((b * t - c) * a_inv)
+    vx = rx + s * d1x - t * d2x
+    vy = ry + s * d1y - t * d2y
+    vz = rz + s * d1z - t * d2z
+    return s, t, vx * vx + vy * vy + vz * vz
 
 
 @njit(cache=True)
@@ -266,4 +261,3 @@ def point_segment_distance(point, p, q):
         v = point[k] - p[k] - t * (q[k] - p[k])
         total += v * v
     return math.sqrt(total)
-
