@@ -97,7 +97,7 @@ def compile_check():
             res = subprocess.run([sys.executable, "-c", COMPILE_PROBE], env=env,
                                  capture_output=True, text=True, check=True)
             rows.append(res.stdout.split())
-    (_, first, _, miss1), (_, second, hit2, miss2) = rows
+    (_, first, _, _), (_, second, hit2, miss2) = rows
     print(f"first call in a fresh process, empty cache (compiles): {float(first):.2f} s")
     print(f"first call in a second process (numba cache):           {float(second):.3f} s, "
           f"cache hits {hit2}, misses {miss2}")

@@ -20,7 +20,6 @@ robots:
     torque_limits: [25.0, 7.0]          # [N m], symmetric
     joint_velocity_limits: [6.0, 8.0]   # [rad/s]
     joint_limits: [[-2.6, 2.6], [-2.7, 2.7]]  # [rad]
-    viscous_friction: [0.05, 0.02]      # [N m s/rad]
     path_speed_limit: 3.0               # [m/s] along the path
     path:
       waypoints: [[0.70, 0.30], [0.51, -0.24]]   # [m], 0.572 m
@@ -34,7 +33,6 @@ robots:
     torque_limits: [25.0, 7.0]
     joint_velocity_limits: [6.0, 8.0]
     joint_limits: [[-2.6, 2.6], [-2.7, 2.7]]
-    viscous_friction: [0.05, 0.02]
     path_speed_limit: 5.0
     path:
       waypoints: [[0.85, 0.15], [0.30, -0.03]]   # [m], 0.579 m

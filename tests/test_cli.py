@@ -85,3 +85,42 @@ def test_map_bad_resolution_is_a_usage_error(capsys):
         main(["map", str(demo_scenario_path()), "--resolution", "1"])
     assert info.value.code == 2
     assert "must be an integer ≥ 2" in capsys.readouterr().err
+
+
+def test_plan_writes_exports_and_figures(tmp_path, capsys):
+    out_dir = tmp_path / "plan"
+    assert main(["plan", str(demo_scenario_path()), "-o", str(out_dir), "--gridpoints", "300",
+                 "--rate", "250"]) == 0
+    out = capsys.readouterr().out
+    assert "plan along s2 = s1**2: duration" in out and "audit passed" in out
+    import json
+
+    summary = json.loads((out_dir / "summary.json").read_text())
+    for key in ("duration_s", "method", "curve", "min_clearance_m", "max_torque_ratio",
+                "max_path_speed_ratio", "saturated_fraction"):
+        assert key in summary
+    assert summary["min_clearance_m"] > 0.07 and summary["max_torque_ratio"] <= 1 + 1e-9
+    header = (out_dir / "trajectory.csv").read_text().splitlines()[0]
+    assert header.startswith("t,s1,s2,r1_q1")
+    for name in ("trajectory.json", "torques.png", "joint_velocities.png", "path_speeds.png",
+                 "phase_plane.png"):
+        assert (out_dir / name).stat().st_size > 1000
+
+
+def test_plan_along_a_colliding_curve_is_a_user_error(tmp_path, capsys):
+    text = demo_scenario_path().read_text().replace('curve: "s1**2"', 'curve: "s1"')
+    f = tmp_path / "diag.yaml"
+    f.write_text(text)
+    assert main(["plan", str(f), "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert "the coordination curve s2 = s1 collides: distance -50" in err
+
+
+def test_plan_bad_curve_expression(tmp_path, capsys):
+    text = demo_scenario_path().read_text().replace('curve: "s1**2"', 'curve: "s1**2 + x"')
+    f = tmp_path / "bad.yaml"
+    f.write_text(text)
+    assert main(["plan", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert "coordination.curve" in err and "unknown name 'x'" in err

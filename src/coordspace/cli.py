@@ -141,6 +141,90 @@ def _cmd_map(args: argparse.Namespace) -> int:
     return 0
 
 
+def _plan_along(scenario, curve, method: str, gridpoints: int):
+    """Certify the curve, time-scale along it, audit: trajectory, audit, saturation, clearance."""
+    from coordspace.cspace import CoordinationSpace, clearance_along
+    from coordspace.exceptions import CurveCollisionError
+    from coordspace.timing import time_scale
+
+    space = CoordinationSpace(scenario)
+    space.check_endpoints()
+    clearance = clearance_along(space, curve)
+    if not clearance.is_clear(scenario.safety_margin):
+        raise CurveCollisionError(curve.label, clearance.sampled_minimum, clearance.lower_bound,
+                                  clearance.s1, clearance.s2,
+                                  (clearance.link1, clearance.link2), scenario.safety_margin)
+    c = scenario.coordination
+    trajectory = time_scale(scenario, curve, method=method, gridpoints=gridpoints,
+                            start_speed=c.start_speed, end_speed=c.end_speed)
+    return trajectory, trajectory.audit(), trajectory.saturation(), clearance
+
+
+def _plan_report(trajectory, audit, saturation, clearance) -> list[str]:
+    return [
+        f"plan along {trajectory.curve}: duration {trajectory.duration:.6f} s "
+        f"(method {trajectory.method}, {len(trajectory.t)} knots)",
+        f"  clearance along the curve: certified ≥ {clearance.lower_bound * 1000:.2f} mm "
+        f"(smallest sampled {clearance.sampled_minimum * 1000:.2f} mm at s1 = "
+        f"{clearance.s1:.4f}, s2 = {clearance.s2:.4f})",
+        f"  {audit}",
+        f"  a torque saturated {saturation.torque_saturated * 100:.1f}% of the time, only a "
+        f"velocity limit active {saturation.velocity_limited * 100:.1f}%, neither "
+        f"{saturation.neither * 100:.1f}% (the paper's claim: one joint always saturated)",
+    ]
+
+
+def _write_plan_outputs(trajectory, audit, saturation, clearance, out: Path, rate: float):
+    import matplotlib.pyplot as plt
+
+    from coordspace.io.exports import summary, write_csv, write_json, write_summary
+    from coordspace.viz.timing import (
+        plot_joint_velocities,
+        plot_path_speeds,
+        plot_phase_plane,
+        plot_torques,
+    )
+
+    out.mkdir(parents=True, exist_ok=True)
+    sampled = trajectory.sample(rate)
+    written = [write_csv(out / "trajectory.csv", sampled),
+               write_json(out / "trajectory.json", sampled),
+               write_summary(out / "summary.json",
+                             summary(trajectory, audit, saturation, clearance, rate_hz=rate))]
+    for name, plot, kwargs in (("torques.png", plot_torques, {"nrows": 2}),
+                               ("joint_velocities.png", plot_joint_velocities, {"nrows": 2}),
+                               ("path_speeds.png", plot_path_speeds, {}),
+                               ("phase_plane.png", plot_phase_plane, {})):
+        fig, axes = plt.subplots(figsize=(7, 5.5 if kwargs else 3.5), sharex=True, **kwargs)
+        plot(trajectory, axes)
+        written.append(_save_figure(fig, out / name))
+        plt.close(fig)
+    return written
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from coordspace.exceptions import ScenarioError
+    from coordspace.io import load_scenario
+    from coordspace.timing import CoordinationCurve
+
+    scenario = load_scenario(args.scenario)
+    c = scenario.coordination
+    if c.curve is None:
+        raise ScenarioError("coordination.curve", None, "", args.scenario,
+                            message=f"{args.scenario}: coordination.curve: required by "
+                                    "'coordspace plan' (s2 as an expression of s1, e.g. s1**2)")
+    curve = CoordinationCurve.from_expression(c.curve)
+    method = args.method or c.method
+    result = _plan_along(scenario, curve, method, args.gridpoints or c.gridpoints)
+    print("\n".join(_plan_report(*result)))
+    written = _write_plan_outputs(*result, Path(args.output), args.rate)
+    print("wrote " + ", ".join(str(p) for p in written))
+    return 0
+
+
 def _cmd_demo(args: argparse.Namespace) -> int:
     import matplotlib
 
@@ -190,6 +274,13 @@ def _cmd_demo(args: argparse.Namespace) -> int:
           "end-link intersections only")
     written = _write_map_outputs(cmap, out, curves, _gl1(scenario, 400))
     print("wrote " + ", ".join(str(p) for p in written))
+
+    from coordspace.timing import CoordinationCurve
+
+    result = _plan_along(scenario, CoordinationCurve.from_expression("s1**2"), "auto", 1000)
+    print("\n".join(_plan_report(*result)))
+    written = _write_plan_outputs(*result, out, 1000.0)
+    print("wrote " + ", ".join(str(p) for p in written))
     return 0
 
 
@@ -200,6 +291,16 @@ def _resolution(text: str) -> int:
         raise argparse.ArgumentTypeError(f"must be an integer ≥ 2, got {text!r}") from None
     if value < 2:
         raise argparse.ArgumentTypeError(f"must be an integer ≥ 2, got {value}")
+    return value
+
+
+def _rate(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number > 0 [Hz], got {text!r}") from None
+    if not (value > 0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a number > 0 [Hz], got {text}")
     return value
 
 
@@ -220,6 +321,16 @@ def build_parser() -> argparse.ArgumentParser:
     cmap.add_argument("--resolution", type=_resolution, default=400,
                       help="grid points per axis (default 400)")
     cmap.set_defaults(func=_cmd_map)
+    plan = sub.add_parser("plan", help="minimum-time trajectory along the scenario's curve")
+    plan.add_argument("scenario", help="scenario file (YAML)")
+    plan.add_argument("-o", "--output", default="coordspace-plan", help="output folder")
+    plan.add_argument("--method", choices=("auto", "reachability", "integration",
+                                           "dynamic_programming"),
+                      help="time-scaling method (default: the scenario's, else auto)")
+    plan.add_argument("--gridpoints", type=_resolution, help="knots of the σ grid")
+    plan.add_argument("--rate", type=_rate, default=1000.0,
+                      help="export sample rate [Hz] (default 1000)")
+    plan.set_defaults(func=_cmd_plan)
     demo = sub.add_parser("demo", help="run the embedded two-SCARA demo")
     demo.add_argument("-o", "--output", default="coordspace-demo",
                       help="output folder (default: ./coordspace-demo/)")

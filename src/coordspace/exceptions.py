@@ -10,6 +10,8 @@ from collections.abc import Sequence
 
 __all__ = [
     "CoordspaceError",
+    "CurveCollisionError",
+    "CurveError",
     "EndpointCollisionError",
     "JointLimitError",
     "ModelError",
@@ -67,6 +69,33 @@ class ScenarioError(ModelError):
 
 class PathError(CoordspaceError, ValueError):
     """A path is malformed (too few points, repeated waypoints, degenerate arc...)."""
+
+
+class CurveError(CoordspaceError, ValueError):
+    """A coordination curve, or the expression or points that define it, is invalid.
+
+    Attributes:
+        field: What is invalid, e.g. ``coordination.curve``, ``points[2]`` or ``sigma``.
+        value: The offending value (an expression's text, a point, a value of s2...).
+        expected: What would be valid, e.g. ``must be non-decreasing``.
+        column: For a syntax error in an expression, the column (1-based) of the offending
+            character in its text; otherwise None.
+    """
+
+    def __init__(
+        self,
+        field: str,
+        value: object,
+        expected: str,
+        message: str | None = None,
+        column: int | None = None,
+    ):
+        self.field = field
+        self.value = value
+        self.expected = expected
+        self.column = column
+        text = message if message is not None else f"{expected}, got {value!r}"
+        super().__init__(f"{field}: {text}")
 
 
 class UnreachableError(CoordspaceError, ValueError):
@@ -213,3 +242,33 @@ class NoCoordinationError(CoordspaceError):
         self.components = components
         self.largest_feasible_margin = largest_feasible_margin
         super().__init__(message)
+
+
+class CurveCollisionError(CoordspaceError):
+    """A coordination curve is not certified collision-free with the safety margin.
+
+    Attributes:
+        curve: Label of the curve.
+        distance: Smallest sampled distance along it [m].
+        lower_bound: Certified lower bound along it [m].
+        s1: s1 where the distance is smallest.
+        s2: s2 there.
+        safety_margin: The required clearance d0 [m].
+    """
+
+    def __init__(self, curve: str, distance: float, lower_bound: float, s1: float, s2: float,
+                 links: tuple[int, int], safety_margin: float):
+        self.curve = curve
+        self.distance = float(distance)
+        self.lower_bound = float(lower_bound)
+        self.s1, self.s2 = float(s1), float(s2)
+        self.links = links
+        self.safety_margin = float(safety_margin)
+        what = ("collides" if distance <= safety_margin
+                else "is not certified clear (its certified lower bound is "
+                     f"{lower_bound * 1000:.3g} mm)")
+        super().__init__(
+            f"the coordination curve {curve} {what}: distance {distance * 1000:.3g} mm at "
+            f"s1 = {s1:.4f}, s2 = {s2:.4f} (link {links[0] + 1} of robot 1, link {links[1] + 1} "
+            f"of robot 2), safety margin {safety_margin * 1000:.3g} mm; choose a curve that "
+            "avoids the collision region (coordspace map shows it)")

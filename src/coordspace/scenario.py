@@ -59,9 +59,18 @@ class Coordination:
 
     Attributes:
         curve: s2 as an expression of s1 (e.g. ``"s1**2"``), or None when not given.
+        method: Time-scaling method ("auto", "reachability", "integration",
+            "dynamic_programming").
+        gridpoints: Knots of the time-scaling grid.
+        start_speed: σ̇ at the start [1/s] (0: from rest).
+        end_speed: σ̇ at the end [1/s] (0: to rest).
     """
 
     curve: str | None = None
+    method: str = "auto"
+    gridpoints: int = 1000
+    start_speed: float = 0.0
+    end_speed: float = 0.0
 
 
 @dataclass(frozen=True)

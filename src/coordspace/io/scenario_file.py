@@ -17,6 +17,7 @@ from typing import Any
 import yaml
 
 from coordspace.exceptions import (
+    CoordspaceError,
     JointLimitError,
     ModelError,
     PathError,
@@ -35,10 +36,12 @@ _TOP_KEYS = ("name", "gravity", "safety_margin", "singularity_tolerance", "robot
 _ROBOT_KEYS = (
     "name", "base", "base_angle", "elbow", "links", "torque_limits", "joint_velocity_limits",
     "joint_limits", "path_speed_limit", "viscous_friction", "coulomb_friction", "path",
+    "joint_acceleration_limits", "no_load_speeds",
 )
 _LINK_KEYS = ("length", "mass", "com", "inertia", "radius")
 _PATH_KEYS = ("waypoints", "start", "moves")
-_COORD_KEYS = ("curve",)
+_COORD_KEYS = ("curve", "method", "gridpoints", "start_speed", "end_speed")
+_METHODS = ("auto", "reachability", "integration", "dynamic_programming")
 _MISSING = object()
 
 
@@ -206,7 +209,8 @@ def _read_robot(data: object, i: int, gravity: float, tolerance: float,
         "base_angle": r.number("base_angle", 0.0), "elbow": elbow, "gravity": gravity,
         "name": name,
     }
-    for key in ("joint_limits", "joint_velocity_limits", "viscous_friction", "coulomb_friction"):
+    for key in ("joint_limits", "joint_velocity_limits", "viscous_friction", "coulomb_friction",
+                "joint_acceleration_limits", "no_load_speeds"):
         if key in r.data:
             kwargs[key] = r.get(key)
     try:
@@ -252,7 +256,25 @@ def scenario_from_dict(data: object, source: str | None = None) -> Scenario:
     coord = Coordination()
     if "coordination" in r.data and r.data["coordination"] is not None:
         c = _Reader(r.data["coordination"], "coordination", _COORD_KEYS, source)
-        coord = Coordination(curve=c.text("curve", None))
+        curve = c.text("curve", None)
+        if curve is not None:
+            from coordspace.timing.curve import CoordinationCurve
+
+            try:
+                CoordinationCurve.from_expression(curve, "coordination.curve")
+            except CoordspaceError as exc:
+                prefix = f"{source}: " if source else ""
+                exc.args = (f"{prefix}{exc}",)
+                raise
+        method = c.text("method", "auto")
+        if method not in _METHODS:
+            raise c.error("coordination.method", method, f"must be one of {', '.join(_METHODS)}")
+        gridpoints = c.get("gridpoints", 1000)
+        if isinstance(gridpoints, bool) or not isinstance(gridpoints, int) or gridpoints < 2:
+            raise c.error("coordination.gridpoints", gridpoints, "must be an integer ≥ 2")
+        coord = Coordination(curve=curve, method=method, gridpoints=gridpoints,
+                             start_speed=c.number("start_speed", 0.0, low=0),
+                             end_speed=c.number("end_speed", 0.0, low=0))
     return Scenario(robots=tasks, safety_margin=margin, gravity=gravity,  # type: ignore[arg-type]
                     name=r.text("name", "scenario"), coordination=coord)
 

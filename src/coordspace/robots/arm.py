@@ -81,6 +81,10 @@ class PlanarArm:
         joint_limits: Optional ``(lower, upper)`` position limits per joint [rad].
         joint_velocity_limits: Optional ``(lower, upper)`` velocity limits per joint [rad/s];
             n positive numbers for symmetric limits.
+        joint_acceleration_limits: Optional ``(lower, upper)`` acceleration limits per joint
+            [rad/s²]; n positive numbers for symmetric limits.
+        no_load_speeds: Optional DC-motor no-load speed ω0 per joint [rad/s]: the torque
+            limits shrink linearly with speed, |τ| ≤ τ_max (1 − |q̇|/ω0) (torque–speed line).
         viscous_friction: Viscous friction coefficient per joint [N m s/rad] (τ += b q̇).
         coulomb_friction: Coulomb friction per joint [N m] (τ += c sign(q̇)).
         gravity: Gravity along −y of the plane [m/s²]; 0 for a horizontal (SCARA) arm.
@@ -94,6 +98,8 @@ class PlanarArm:
     elbow: Elbow = "positive"
     joint_limits: tuple[tuple[float, float], ...] | None = None
     joint_velocity_limits: tuple[tuple[float, float], ...] | None = None
+    joint_acceleration_limits: tuple[tuple[float, float], ...] | None = None
+    no_load_speeds: tuple[float, ...] | None = None
     viscous_friction: tuple[float, ...] | None = None
     coulomb_friction: tuple[float, ...] | None = None
     gravity: float = 0.0
@@ -125,6 +131,15 @@ class PlanarArm:
         if self.joint_velocity_limits is not None:
             set_(self, "joint_velocity_limits", as_bounds(
                 self.joint_velocity_limits, n, "joint_velocity_limits", contain_zero=True))
+        if self.joint_acceleration_limits is not None:
+            set_(self, "joint_acceleration_limits", as_bounds(
+                self.joint_acceleration_limits, n, "joint_acceleration_limits", contain_zero=True))
+        if self.no_load_speeds is not None:
+            speeds = as_per_joint(self.no_load_speeds, n, "no_load_speeds")
+            for j, w in enumerate(speeds):
+                if w <= 0:
+                    raise ModelError(f"no_load_speeds[{j}]", w, "must be > 0 [rad/s]")
+            set_(self, "no_load_speeds", speeds)
         set_(self, "viscous_friction",
              as_per_joint(0.0 if self.viscous_friction is None else self.viscous_friction, n,
                           "viscous_friction"))

@@ -1,0 +1,426 @@
+r"""Safe arithmetic expressions of s1, with exact first and second derivatives.
+
+A coordination curve may be given in a scenario file as s2 = f(s1), e.g. ``"s1**2"``. The
+text is user input, so it is never handed to Python (no ``eval``, ``exec``, ``compile`` or
+``ast``): a tokenizer and a recursive-descent parser turn it into a small immutable tree,
+which is evaluated on numpy arrays in forward mode, carrying (f, f', f'') through every node
+with the sum, product, quotient, power and chain rules.
+
+The language, with Python's precedence (lowest first)::
+
+    expression := term (("+" | "-") term)*
+    term       := factor (("*" | "/") factor)*
+    factor     := ("+" | "-") factor | power
+    power      := atom ["**" factor]                (right-associative: 2**3**2 = 2**9)
+    atom       := number | "s1" | "pi" | function "(" expression ")" | "(" expression ")"
+
+so ``-s1**2`` is -(s1²) and ``2**-1`` is 0.5. Numbers are decimal, with an optional
+fraction and exponent (``2``, ``0.5``, ``.5``, ``1e-3``). The functions are
+:data:`FUNCTIONS`: sqrt, sin, cos, tan, exp and log (natural). For a**b with b free of s1,
+the power rule is used; otherwise a**b = exp(b log a), defined for a > 0.
+
+Values outside a function's domain give nan or ±inf (numpy's rules, without warnings);
+whoever uses the values decides what is acceptable (:mod:`coordspace.timing.curve` rejects
+them). At a point where a sub-expression's derivative is infinite and is multiplied by a
+zero (e.g. sqrt(s1**2) at s1 = 0), the derivatives are nan.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from coordspace.exceptions import CurveError
+from coordspace.timing.jets import BINARY, call
+
+__all__ = [
+    "CONSTANTS",
+    "FUNCTIONS",
+    "MAX_DEPTH",
+    "MAX_LENGTH",
+    "MAX_NESTING",
+    "VARIABLE",
+    "Binary",
+    "Call",
+    "Expression",
+    "ExpressionValue",
+    "Node",
+    "Number",
+    "Unary",
+    "Variable",
+    "parse_expression",
+]
+
+#: The only variable.
+VARIABLE = "s1"
+#: Functions of one argument, in the order error messages list them.
+FUNCTIONS = ("sqrt", "sin", "cos", "tan", "exp", "log")
+#: Named constants.
+CONSTANTS = {"pi": math.pi}
+#: Longest accepted text [characters].
+MAX_LENGTH = 500
+#: Deepest accepted nesting of parentheses, signs, calls and powers inside one another.
+MAX_NESTING = 50
+#: Deepest accepted expression tree (operations applied to results of operations).
+MAX_DEPTH = 100
+
+_DEFAULT_FIELD = "coordination.curve"
+_NAMES_HINT = (f"the variable is {VARIABLE}, the constant is pi, functions are "
+               + ", ".join(FUNCTIONS))
+_OPERAND = f"a number, {VARIABLE}, pi, a function such as sin(...) or '('"
+_TOKEN = re.compile(
+    r"(?P<space>\s+)"
+    r"|(?P<number>(?:\d+\.\d*|\.\d+|\d+)(?:[eE][+-]?\d+)?)"
+    r"|(?P<name>[A-Za-z_]\w*)"
+    r"|(?P<op>\*\*|[-+*/()])",
+    re.ASCII,
+)
+_NUMBER_TAIL = re.compile(r"[\w.]*", re.ASCII)
+_CHARACTER_HINTS = {
+    "^": "use ** for powers",
+    "=": "give only the right-hand side f(s1), without 's2 ='",
+    ",": "functions take one argument",
+}
+
+
+# ------------------------------------------------------------------------ the tree
+@dataclass(frozen=True)
+class Number:
+    """A constant.
+
+    Attributes:
+        value: Its value.
+    """
+
+    value: float
+
+
+@dataclass(frozen=True)
+class Variable:
+    """The variable s1."""
+
+
+@dataclass(frozen=True)
+class Unary:
+    """Negation, -operand (a unary plus leaves no node).
+
+    Attributes:
+        operand: The negated expression.
+    """
+
+    operand: Node
+
+
+@dataclass(frozen=True)
+class Binary:
+    """A binary operation.
+
+    Attributes:
+        op: One of ``+ - * / **``.
+        left: Left operand.
+        right: Right operand.
+    """
+
+    op: str
+    left: Node
+    right: Node
+
+
+@dataclass(frozen=True)
+class Call:
+    """A function applied to one argument.
+
+    Attributes:
+        function: One of :data:`FUNCTIONS`.
+        argument: The argument.
+    """
+
+    function: str
+    argument: Node
+
+
+Node = Number | Variable | Unary | Binary | Call
+
+
+@dataclass(frozen=True)
+class ExpressionValue:
+    """f(s1) and its exact derivatives, each of the shape of s1 (floats for a scalar s1).
+
+    Attributes:
+        value: f(s1).
+        first: df/ds1.
+        second: d²f/ds1².
+    """
+
+    value: np.ndarray
+    first: np.ndarray
+    second: np.ndarray
+
+
+@dataclass(frozen=True)
+class Expression:
+    """A parsed expression of s1; build it with :func:`parse_expression`.
+
+    Attributes:
+        text: The text it was parsed from, without surrounding whitespace.
+        tree: Its expression tree.
+    """
+
+    text: str
+    tree: Node
+    _program: tuple = field(default=(), init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        # post-order, built without recursion so that evaluation needs none either
+        order, stack = [], [self.tree]
+        while stack:
+            node = stack.pop()
+            order.append(node)
+            if isinstance(node, Unary):
+                stack.append(node.operand)
+            elif isinstance(node, Binary):
+                stack.extend((node.left, node.right))
+            elif isinstance(node, Call):
+                stack.append(node.argument)
+        object.__setattr__(self, "_program", tuple(reversed(order)))
+
+    def __str__(self) -> str:
+        return self.text
+
+    def evaluate(self, s1: np.ndarray | float) -> ExpressionValue:
+        """f(s1), f'(s1) and f''(s1), exactly (up to rounding).
+
+        Args:
+            s1: Values of the variable, any shape (a scalar gives floats).
+
+        Returns:
+            An :class:`ExpressionValue` of arrays of the shape of ``s1``.
+        """
+        x = np.asarray(s1, dtype=float)
+        stack: list[tuple] = []
+        with np.errstate(all="ignore"):
+            for node in self._program:
+                if isinstance(node, Number):
+                    stack.append((np.float64(node.value), 0.0, 0.0, True))
+                elif isinstance(node, Variable):
+                    stack.append((x, 1.0, 0.0, False))
+                elif isinstance(node, Unary):
+                    v, d1, d2, const = stack.pop()
+                    stack.append((-v, -d1, -d2, const))
+                elif isinstance(node, Binary):
+                    right = stack.pop()
+                    stack.append(BINARY[node.op](stack.pop(), right))
+                else:
+                    stack.append(call(node.function, stack.pop()))
+        (v, d1, d2, _), = stack
+        out = [np.broadcast_to(np.asarray(a, dtype=float), x.shape).copy() for a in (v, d1, d2)]
+        if x.ndim == 0:
+            return ExpressionValue(*(float(a) for a in out))
+        return ExpressionValue(*out)
+
+    def __call__(self, s1: np.ndarray | float) -> np.ndarray:
+        """f(s1), of the shape of ``s1``."""
+        return self.evaluate(s1).value
+
+
+# ------------------------------------------------------------------------ parsing
+@dataclass(frozen=True)
+class _Token:
+    kind: str  # "number", "variable", "constant", "function", "op" or "end"
+    text: str
+    column: int  # 1-based
+
+    def describe(self) -> str:
+        if self.kind == "end":
+            return "end of expression"
+        if self.kind == "number":
+            return f"number {self.text}"
+        return f"'{self.text}'" if self.kind == "op" else f"name '{self.text}'"
+
+
+class _Parser:
+    def __init__(self, text: str, field_name: str):
+        self.text = text
+        self.field = field_name
+        self.tokens = self._tokenize()
+        self.pos = 0
+        self.nesting = 0
+
+    # --------------------------------------------------------------- errors
+    def _error(self, what: str, column: int, expected: str, hint: str | None = None):
+        return CurveError(
+            self.field, self.text, expected,
+            message=f'{what} at column {column} in "{self.text}"; {hint or "expected " + expected}',
+            column=column,
+        )
+
+    def _unexpected(self, token: _Token, expected: str) -> CurveError:
+        return self._error(f"unexpected {token.describe()}", token.column, expected)
+
+    # --------------------------------------------------------------- tokens
+    def _tokenize(self) -> list[_Token]:
+        text, tokens, i = self.text, [], 0
+        while i < len(text):
+            m = _TOKEN.match(text, i)
+            column = i + 1
+            if m is None:
+                char = text[i]
+                raise self._error(f"unexpected character {char!r}", column,
+                                  f"{_OPERAND}, an operator (+ - * / **) or ')'",
+                                  _CHARACTER_HINTS.get(char))
+            kind, word = m.lastgroup, m.group()
+            if kind == "number":
+                tail = _NUMBER_TAIL.match(text, m.end()).group()
+                if tail:
+                    raise self._error(
+                        f"malformed number '{word + tail}'", column,
+                        "digits with an optional '.' and exponent, e.g. 2, 0.5, 1e-3",
+                        "expected digits with an optional '.' and exponent, e.g. 2, 0.5, "
+                        "1e-3 (write products with *, e.g. 2*s1)")
+                if not math.isfinite(float(word)):
+                    raise self._error(f"number {word} is too large", column,
+                                      f"a finite number, at most {np.finfo(float).max:.6g}")
+            elif kind == "name":
+                if word == VARIABLE:
+                    kind = "variable"
+                elif word in FUNCTIONS:
+                    kind = "function"
+                elif word in CONSTANTS:
+                    kind = "constant"
+                else:
+                    raise self._error(f"unknown name '{word}'", column, _NAMES_HINT, _NAMES_HINT)
+            if kind != "space":
+                tokens.append(_Token(kind, word, column))
+            i = m.end()
+        tokens.append(_Token("end", "", len(text) + 1))
+        return tokens
+
+    @property
+    def token(self) -> _Token:
+        return self.tokens[self.pos]
+
+    def _take(self) -> _Token:
+        token = self.tokens[self.pos]
+        self.pos += 1
+        return token
+
+    def _is_op(self, *ops: str) -> bool:
+        return self.token.kind == "op" and self.token.text in ops
+
+    # --------------------------------------------------------------- grammar
+    def parse(self) -> Node:
+        node = self._expression()
+        if self.token.kind != "end":
+            raise self._unexpected(self.token, "an operator (+ - * / **) or the end")
+        return node
+
+    def _expression(self) -> Node:
+        node = self._term()
+        while self._is_op("+", "-"):
+            op = self._take().text
+            node = Binary(op, node, self._term())
+        return node
+
+    def _term(self) -> Node:
+        node = self._factor()
+        while self._is_op("*", "/"):
+            op = self._take().text
+            node = Binary(op, node, self._factor())
+        return node
+
+    def _factor(self) -> Node:
+        self.nesting += 1
+        if self.nesting > MAX_NESTING:
+            raise self._error("nesting too deep", self.token.column,
+                              f"at most {MAX_NESTING} parentheses, signs, calls and powers "
+                              "inside one another")
+        if self._is_op("-", "+"):
+            negate = self._take().text == "-"
+            operand = self._factor()
+            node = Unary(operand) if negate else operand
+        else:
+            node = self._atom()
+            if self._is_op("**"):
+                self._take()
+                node = Binary("**", node, self._factor())
+        self.nesting -= 1
+        return node
+
+    def _atom(self) -> Node:
+        token = self._take()
+        if token.kind == "number":
+            return Number(float(token.text))
+        if token.kind == "variable":
+            return Variable()
+        if token.kind == "constant":
+            return Number(CONSTANTS[token.text])
+        if token.kind == "function":
+            if not self._is_op("("):
+                raise self._unexpected(self.token, f"'(' after {token.text}")
+            argument = self._group(self._take())
+            return Call(token.text, argument)
+        if token.kind == "op" and token.text == "(":
+            return self._group(token)
+        raise self._unexpected(token, _OPERAND)
+
+    def _group(self, opening: _Token) -> Node:
+        node = self._expression()
+        if not self._is_op(")"):
+            raise self._unexpected(
+                self.token, f"an operator or ')' to close the '(' at column {opening.column}")
+        self._take()
+        return node
+
+
+def _depth(tree: Node) -> int:
+    deepest, stack = 0, [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        deepest = max(deepest, depth)
+        if isinstance(node, Unary):
+            stack.append((node.operand, depth + 1))
+        elif isinstance(node, Binary):
+            stack.extend(((node.left, depth + 1), (node.right, depth + 1)))
+        elif isinstance(node, Call):
+            stack.append((node.argument, depth + 1))
+    return deepest
+
+
+def parse_expression(text: str, field: str = _DEFAULT_FIELD) -> Expression:
+    """Parse ``text``, an arithmetic expression of s1, safely.
+
+    Args:
+        text: The expression, e.g. ``"s1**2"`` or ``"3*s1**2 - 2*s1**3"``; at most
+            :data:`MAX_LENGTH` characters.
+        field: Name of the input, used in error messages (e.g. the scenario field).
+
+    Returns:
+        The parsed :class:`Expression`.
+
+    Raises:
+        CurveError: ``text`` is not a string, is empty, too long or too deeply nested, or
+            is not a valid expression; the message gives the column (also in the error's
+            ``column``; counted from 1 in the text without surrounding whitespace) and what
+            was expected there.
+    """
+    if not isinstance(text, str):
+        raise CurveError(field, text, "must be a string: an expression of s1, e.g. \"s1**2\"")
+    stripped = text.strip()
+    if not stripped:
+        raise CurveError(field, text, "expected s2 as an expression of s1, e.g. \"s1**2\"",
+                         message="the expression is empty; expected s2 as an expression of "
+                                 "s1, e.g. \"s1**2\"")
+    if len(stripped) > MAX_LENGTH:
+        raise CurveError(field, f"{stripped[:40]}...", f"at most {MAX_LENGTH} characters",
+                         message=f"the expression has {len(stripped)} characters, at most "
+                                 f"{MAX_LENGTH} are accepted")
+    tree = _Parser(stripped, field).parse()
+    depth = _depth(tree)
+    if depth > MAX_DEPTH:
+        raise CurveError(field, stripped, f"at most {MAX_DEPTH} levels of operations",
+                         message=f'the expression "{stripped}" nests {depth} levels of '
+                                 f"operations, at most {MAX_DEPTH} are accepted; simplify it")
+    return Expression(stripped, tree)

@@ -1,0 +1,166 @@
+"""One call for the minimum-time motion along a coordination curve, by any method.
+
+``reachability`` (TOPP-RA, the default) enforces the limits at both ends of every stage and
+then, by default, in continuous time: the exact motion between knots (constant σ̈) is
+checked at interior points of every stage, and where a limit is exceeded the bounds of that
+stage are tightened by the excess and the problem solved again. The result passes the dense
+audit (``Trajectory.audit``) to 1e-9; ``continuous=False`` gives the plain discretised
+solution (the one toppra computes at the same grid).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from coordspace.exceptions import ModelError
+from coordspace.scenario import Scenario
+from coordspace.timing.constraints import LinearConstraints, linear_constraints
+from coordspace.timing.solution import PhaseSolution
+from coordspace.timing.system import CoupledSystem
+from coordspace.timing.trajectory import Trajectory
+
+__all__ = ["METHODS", "time_scale", "timing_grid"]
+
+METHODS = ("auto", "reachability", "integration", "dynamic_programming")
+
+
+def timing_grid(curve, gridpoints: int) -> np.ndarray:
+    """Uniform knots in σ with the curve's breakpoints and corners added, shape (≈ N,)."""
+    if gridpoints < 2:
+        raise ModelError("gridpoints", gridpoints, "must be ≥ 2")
+    extra = [np.asarray(getattr(curve, name, ()), dtype=float) for name in ("breakpoints",
+                                                                            "corners")]
+    return np.unique(np.clip(np.concatenate([np.linspace(0.0, 1.0, gridpoints), *extra]),
+                             0.0, 1.0))
+
+
+def _with_corner_stops(cons: LinearConstraints, curve) -> LinearConstraints:
+    corners = np.asarray(getattr(curve, "corners", ()), dtype=float)
+    if not len(corners):
+        return cons
+    x_max = cons.x_max.copy()
+    x_max[np.isin(cons.sigma, corners)] = 0.0
+    return dataclasses.replace(cons, x_max=x_max)
+
+
+def _stage_points(sigma: np.ndarray, per_stage: int) -> tuple[np.ndarray, np.ndarray]:
+    frac = np.arange(1, per_stage + 1) / (per_stage + 1)
+    pts = sigma[:-1, None] + np.diff(sigma)[:, None] * frac[None, :]
+    stage = np.repeat(np.arange(len(sigma) - 1), per_stage)
+    return pts.ravel(), stage
+
+
+def _excess(dense: LinearConstraints, stage: np.ndarray, sol: PhaseSolution):
+    """Largest excess of each row (and of x_max) over each stage's interior points."""
+    sig0 = sol.sigma[stage]
+    u = sol.u[stage] if len(sol.u) else np.zeros_like(sig0)
+    x = np.maximum(sol.x[stage] + 2 * u * (dense.sigma - sig0), 0.0)
+    value = dense.A * u[:, None] + dense.B * x[:, None] + dense.C
+    over = np.maximum(value - dense.upper, 0.0)
+    under = np.maximum(dense.lower - value, 0.0)
+    vel = np.maximum(x - dense.x_max, 0.0)
+    n_stage = len(sol.sigma) - 1
+    out_hi = np.zeros((n_stage, over.shape[1]))
+    out_lo = np.zeros_like(out_hi)
+    out_v = np.zeros(n_stage)
+    np.maximum.at(out_hi, stage, over)
+    np.maximum.at(out_lo, stage, under)
+    np.maximum.at(out_v, stage, vel)
+    scale = np.maximum(np.abs(dense.upper), np.abs(dense.lower))
+    rel = np.where(np.isfinite(scale) & (scale > 0), np.maximum(over, under) / scale, 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rel_v = np.where(np.isfinite(dense.x_max) & (dense.x_max > 0), vel / dense.x_max, 0.0)
+    return out_hi, out_lo, out_v, max(float(rel.max(initial=0)), float(rel_v.max(initial=0)))
+
+
+def _continuous_reachability(system, cons, s, x0, x1, scheme, per_stage=6, iterations=8):
+    from coordspace.timing.reachability import solve_reachability
+
+    pts, stage = _stage_points(cons.sigma, per_stage)
+    dense = linear_constraints(system.evaluate(pts), system.limits)
+    sol = solve_reachability(cons, x_start=x0, x_end=x1, scheme=scheme, s=s)
+    for it in range(iterations):
+        hi, lo, vel, worst = _excess(dense, stage, sol)
+        if worst <= 1e-12:
+            sol.info["continuous_iterations"] = it
+            return sol
+        upper, lower, x_max = cons.upper.copy(), cons.lower.copy(), cons.x_max.copy()
+        for side in (0, 1):  # both knots of each offending stage
+            idx = np.arange(len(hi)) + side
+            np.subtract.at(upper, idx, 1.25 * hi)
+            np.add.at(lower, idx, 1.25 * lo)
+            np.subtract.at(x_max, idx, 1.25 * vel)
+        cons = dataclasses.replace(cons, upper=upper, lower=lower,
+                                   x_max=np.maximum(x_max, 0.0))
+        sol = solve_reachability(cons, x_start=x0, x_end=x1, scheme=scheme, s=s)
+    sol.info["continuous_iterations"] = iterations
+    return sol
+
+
+def time_scale(
+    scenario: Scenario,
+    curve,
+    method: str = "auto",
+    gridpoints: int = 1000,
+    start_speed: float = 0.0,
+    end_speed: float = 0.0,
+    scheme: str = "interpolation",
+    continuous: bool = True,
+    **options,
+) -> Trajectory:
+    """The minimum-time motion of both robots along ``curve`` under all their limits.
+
+    Args:
+        scenario: The scenario (arms, paths, limits).
+        curve: A :class:`~coordspace.timing.curve.CoordinationCurve`.
+        method: ``"reachability"`` (TOPP-RA), ``"integration"`` (exact bang-bang),
+            ``"dynamic_programming"`` (the paper's method) or ``"auto"``: reachability when
+            every constraint is linear in (σ̈, σ̇²), else integration (viscous friction,
+            torque–speed lines).
+        gridpoints: Knots of the σ grid (reachability).
+        start_speed: σ̇ at the start [1/s] (0: from rest).
+        end_speed: σ̇ at the end [1/s] (0: to rest).
+        scheme: ``"interpolation"`` (limits at both ends of each stage) or ``"collocation"``.
+        continuous: Reachability only: tighten until the limits hold between knots too.
+        **options: Passed to the integration or dynamic-programming solver.
+
+    Raises:
+        ModelError: Unknown method, bad speeds, or constraints the method cannot handle.
+        InfeasibleError: No motion along the curve meets the limits (says where).
+    """
+    if method not in METHODS:
+        raise ModelError("method", method, f"must be one of {', '.join(METHODS)}")
+    for name, value in (("start_speed", start_speed), ("end_speed", end_speed)):
+        if not (np.isfinite(value) and value >= 0):
+            raise ModelError(name, value, "must be ≥ 0 [1/s]")
+    system = CoupledSystem(scenario, curve)
+    x0, x1 = float(start_speed) ** 2, float(end_speed) ** 2
+    if method in ("auto", "reachability"):
+        sample = system.evaluate(timing_grid(curve, gridpoints))
+        cons = _with_corner_stops(linear_constraints(sample, system.limits), curve)
+        if method == "auto":
+            method = "integration" if cons.nonlinear else "reachability"
+    if method == "reachability":
+        if cons.nonlinear:
+            raise ModelError(
+                "method", method,
+                f"cannot handle {cons.nonlinear} (not linear in σ̈ and σ̇²): use "
+                "method='integration' or 'dynamic_programming'")
+        if continuous:
+            solution = _continuous_reachability(system, cons, sample.s, x0, x1, scheme)
+        else:
+            from coordspace.timing.reachability import solve_reachability
+
+            solution = solve_reachability(cons, x_start=x0, x_end=x1, scheme=scheme,
+                                          s=sample.s)
+    elif method == "integration":
+        from coordspace.timing.integration import solve_integration
+
+        solution = solve_integration(system, x_start=x0, x_end=x1, **options)
+    else:
+        from coordspace.timing.dynamic_programming import solve_dynamic_programming
+
+        solution = solve_dynamic_programming(system, x_start=x0, x_end=x1, **options)
+    return Trajectory.from_solution(system, solution)

@@ -1,0 +1,205 @@
+"""The trajectory pair: both robots' motion in time along the coordination curve.
+
+Built from a :class:`~coordspace.timing.solution.PhaseSolution` (constant σ̈ between knots)
+and the :class:`~coordspace.timing.system.CoupledSystem`; ``at_time`` evaluates that exact
+motion anywhere, ``audit`` checks every limit on a dense resampling in continuous time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from coordspace.exceptions import ModelError
+from coordspace.timing.audit import (
+    AuditReport,
+    ConstraintRatios,
+    SaturationReport,
+    constraint_ratios,
+)
+from coordspace.timing.solution import PhaseSolution
+from coordspace.timing.system import CoupledSystem
+
+__all__ = ["RobotMotion", "Trajectory", "TrajectorySample"]
+
+
+@dataclass(frozen=True)
+class RobotMotion:
+    """One robot's motion at N instants (time-major).
+
+    Attributes:
+        name: The robot's name.
+        s: Path parameter, shape (N,).
+        ds: ṡ [1/s], shape (N,).
+        q: Joint angles [rad], shape (N, n).
+        dq: Joint velocities [rad/s], shape (N, n).
+        ddq: Joint accelerations [rad/s²], shape (N, n).
+        tau: Joint torques [N m], shape (N, n).
+    """
+
+    name: str
+    s: np.ndarray
+    ds: np.ndarray
+    q: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+    tau: np.ndarray
+
+
+@dataclass(frozen=True)
+class TrajectorySample:
+    """Both robots at N instants.
+
+    Attributes:
+        t: Time [s], shape (N,).
+        sigma: Curve parameter σ, shape (N,).
+        dsigma: σ̇ [1/s], shape (N,).
+        ddsigma: σ̈ [1/s²], shape (N,).
+        robots: Robot 1's and robot 2's motion.
+        ratios: Every constraint's ratio to its limit at these instants.
+    """
+
+    t: np.ndarray
+    sigma: np.ndarray
+    dsigma: np.ndarray
+    ddsigma: np.ndarray
+    robots: tuple[RobotMotion, RobotMotion]
+    ratios: ConstraintRatios = field(repr=False)
+
+
+def _motion(system: CoupledSystem, t, sigma, dsigma, ddsigma) -> TrajectorySample:
+    smp = system.evaluate(sigma)
+    tau = smp.torque(ddsigma, dsigma)
+    dq = smp.dq * dsigma[:, None]
+    ddq = smp.dq * ddsigma[:, None] + smp.ddq * dsigma[:, None] ** 2
+    robots = []
+    start = 0
+    for r, n in enumerate(system.n_joints):
+        cols = slice(start, start + n)
+        robots.append(RobotMotion(system.limits.names[r], smp.s[:, r], smp.ds[:, r] * dsigma,
+                                  smp.q[:, cols], dq[:, cols], ddq[:, cols], tau[:, cols]))
+        start += n
+    ratios = constraint_ratios(smp, system.limits, dsigma, ddsigma)
+    return TrajectorySample(t, sigma, dsigma, ddsigma, tuple(robots), ratios)
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """The minimum-time trajectory pair along a coordination curve.
+
+    Attributes:
+        method: The time-scaling method.
+        curve: Label of the coordination curve.
+        solution: The phase-plane solution (knots of σ, σ̇², σ̈).
+        knots: Both robots at the solution's knots.
+    """
+
+    method: str
+    curve: str
+    solution: PhaseSolution
+    knots: TrajectorySample
+    system: CoupledSystem = field(repr=False, compare=False)
+
+    @classmethod
+    def from_solution(cls, system: CoupledSystem, solution: PhaseSolution) -> Trajectory:
+        """The trajectory of ``solution`` on ``system``."""
+        t = solution.t
+        x = np.maximum(solution.x, 0.0)
+        u = np.diff(x) / (2 * np.diff(solution.sigma))
+        ddsigma = np.append(u, u[-1])
+        knots = _motion(system, t, solution.sigma, np.sqrt(x), ddsigma)
+        label = getattr(system.curve, "label", str(system.curve))
+        return cls(solution.method, label, solution, knots, system)
+
+    @property
+    def duration(self) -> float:
+        """Total time [s]."""
+        return float(self.knots.t[-1])
+
+    @property
+    def t(self) -> np.ndarray:
+        """Time at the knots [s], shape (K+1,)."""
+        return self.knots.t
+
+    @property
+    def robots(self) -> tuple[RobotMotion, RobotMotion]:
+        """Both robots at the knots."""
+        return self.knots.robots
+
+    def at_time(self, t: np.ndarray) -> TrajectorySample:
+        """The solver's exact motion at times ``t`` [s] in [0, duration], shape (N,)."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        duration = self.duration
+        if np.any(~np.isfinite(t)) or np.any(t < 0) or np.any(t > duration * (1 + 1e-12)):
+            raise ModelError("t", t[(t < 0) | (t > duration) | ~np.isfinite(t)][0],
+                             f"must lie in [0, {duration:.6g}] s")
+        sol = self.solution
+        tk, sk, xk = self.knots.t, sol.sigma, np.maximum(sol.x, 0.0)
+        u = np.diff(xk) / (2 * np.diff(sk))
+        k = np.clip(np.searchsorted(tk, t, side="right") - 1, 0, len(u) - 1)
+        tau = t - tk[k]
+        v0 = np.sqrt(xk[k])
+        sigma = np.clip(sk[k] + v0 * tau + 0.5 * u[k] * tau**2, sk[k], sk[k + 1])
+        dsigma = np.maximum(v0 + u[k] * tau, 0.0)
+        end = t >= tk[-1]  # the last instant is the last knot exactly
+        sigma[end], dsigma[end] = sk[-1], np.sqrt(xk[-1])
+        return _motion(self.system, t, sigma, dsigma, u[k])
+
+    def sample(self, rate_hz: float = 1000.0) -> TrajectorySample:
+        """The motion at ``rate_hz`` from t = 0, with a last row at t = duration."""
+        if not (np.isfinite(rate_hz) and rate_hz > 0):
+            raise ModelError("rate_hz", rate_hz, "must be > 0 [Hz]")
+        duration = self.duration
+        t = np.arange(0.0, duration, 1.0 / rate_hz)
+        if duration - t[-1] > 1e-12 * max(duration, 1.0):
+            t = np.append(t, duration)
+        else:
+            t[-1] = duration
+        return self.at_time(t)
+
+    def dense(self, per_stage: int = 16) -> TrajectorySample:
+        """The motion at ``per_stage`` instants evenly spread in time over every stage."""
+        tk = self.knots.t
+        frac = np.arange(per_stage) / per_stage
+        t = (tk[:-1, None] + np.diff(tk)[:, None] * frac[None, :]).ravel()
+        return self.at_time(np.append(t, tk[-1]))
+
+    def active_limits(self, tolerance: float = 1e-6) -> tuple[tuple[str, ...], np.ndarray]:
+        """Which limits are active (ratio ≥ 1 − tolerance) at each knot.
+
+        Returns:
+            The constraint names and a boolean array of shape (K+1, C).
+        """
+        r = self.knots.ratios
+        return r.names, r.ratio >= 1.0 - tolerance
+
+    def audit(self, per_stage: int = 16, tolerance: float = 1e-9) -> AuditReport:
+        """Check every limit in continuous time on a dense resampling of the exact motion."""
+        dense = self.dense(per_stage)
+        ratio = dense.ratios.ratio
+        i, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+        by_kind = dense.ratios.max_by_kind()
+        return AuditReport(float(ratio[i, j]), dense.ratios.names[j], float(dense.t[i]),
+                           by_kind["torque"], by_kind["velocity"], by_kind["path_speed"],
+                           by_kind["acceleration"], len(dense.t), tolerance)
+
+    def saturation(self, tolerance: float = 1e-6) -> SaturationReport:
+        """Fractions of the time with a torque saturated, only a velocity limit, or neither.
+
+        A stage (constant σ̈ between two knots) counts as saturated when a torque is at its
+        limit (ratio ≥ 1 − tolerance) at its start or its end, both taken with the stage's σ̈;
+        each stage weighs its duration.
+        """
+        sol, knots = self.solution, self.knots
+        u = knots.ddsigma[:-1]
+        end = constraint_ratios(self.system.evaluate(sol.sigma[1:]), self.system.limits,
+                                knots.dsigma[1:], u)
+        start = knots.ratios.ratio[:-1]
+        near = (start >= 1.0 - tolerance) | (end.ratio >= 1.0 - tolerance)
+        kinds = np.array(end.kinds)
+        torque = near[:, kinds == "torque"].any(axis=1)
+        velocity = near[:, (kinds == "velocity") | (kinds == "path_speed")].any(axis=1) & ~torque
+        w = np.diff(knots.t) / self.duration
+        return SaturationReport(float(w[torque].sum()), float(w[velocity].sum()),
+                                float(w[~torque & ~velocity].sum()), tolerance)
