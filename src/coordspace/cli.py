@@ -220,7 +220,13 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     method = args.method or c.method
     result = _plan_along(scenario, curve, method, args.gridpoints or c.gridpoints)
     print("\n".join(_plan_report(*result)))
-    written = _write_plan_outputs(*result, Path(args.output), args.rate)
+    from coordspace.io.atomic import write_text
+
+    out = Path(args.output)
+    out.mkdir(parents=True, exist_ok=True)
+    # the plan folder carries its scenario, so that it can be verified on its own
+    write_text(out / "scenario.yaml", Path(args.scenario).read_text(encoding="utf-8"))
+    written = _write_plan_outputs(*result, out, args.rate)
     print("wrote " + ", ".join(str(p) for p in written))
     return 0
 
