@@ -7,6 +7,7 @@ with code 2; anything else escaping is a bug and shows its traceback.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import textwrap
 from collections.abc import Sequence
@@ -202,31 +203,80 @@ def _write_plan_outputs(trajectory, audit, saturation, clearance, out: Path, rat
     return written
 
 
+class _ProgressBar:
+    """A one-line progress bar on stderr (only when stderr is a terminal)."""
+
+    def __init__(self, label: str):
+        self.label = label
+        self.active = sys.stderr.isatty()
+
+    def __call__(self, fraction: float, message: str) -> None:
+        if not self.active:
+            return
+        filled = int(30 * min(max(fraction, 0.0), 1.0))
+        sys.stderr.write(f"\r{self.label} [{'#' * filled}{'.' * (30 - filled)}] "
+                         f"{fraction * 100:3.0f}% {message[:40]:<40}")
+        if fraction >= 1.0:
+            sys.stderr.write("\r" + " " * 100 + "\r")
+        sys.stderr.flush()
+
+
+def _auto_plan(scenario, gridpoints: int):
+    """The planner's best coordination, as (trajectory, audit, saturation, clearance), and all."""
+    from coordspace.cspace import clearance_along
+    from coordspace.planning import plan
+
+    planned = plan(scenario, gridpoints=gridpoints, progress=_ProgressBar("planning"))
+    print(planned.table())
+    best = planned.best
+    clearance = clearance_along(planned.coordination_map.space, best.curve)
+    tr = best.trajectory
+    return (tr, tr.audit(), tr.saturation(), clearance), planned
+
+
+def _write_comparison(path: Path, planned) -> Path:
+    import csv
+    import io
+
+    from coordspace.io.atomic import write_text
+
+    buf = io.StringIO()
+    fields = ["method", "makespan_s", "gap_to_lower_bound", "min_clearance_m",
+              "planning_time_s", "note"]
+    writer = csv.DictWriter(buf, fieldnames=fields, lineterminator="\n")
+    writer.writeheader()
+    for row in planned.rows:
+        writer.writerow({k: ("" if isinstance(v, float) and not math.isfinite(v) else v)
+                         for k, v in row.items()})
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return write_text(path, buf.getvalue())
+
+
 def _cmd_plan(args: argparse.Namespace) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
-    from coordspace.exceptions import ScenarioError
     from coordspace.io import load_scenario
     from coordspace.timing import CoordinationCurve
 
     scenario = load_scenario(args.scenario)
     c = scenario.coordination
+    out = Path(args.output)
     if c.curve is None:
-        raise ScenarioError("coordination.curve", None, "", args.scenario,
-                            message=f"{args.scenario}: coordination.curve: required by "
-                                    "'coordspace plan' (s2 as an expression of s1, e.g. s1**2)")
-    curve = CoordinationCurve.from_expression(c.curve)
-    method = args.method or c.method
-    result = _plan_along(scenario, curve, method, args.gridpoints or c.gridpoints)
+        result, planned = _auto_plan(scenario, args.gridpoints or c.gridpoints)
+        comparison = [_write_comparison(out / "comparison.csv", planned)]
+    else:
+        curve = CoordinationCurve.from_expression(c.curve)
+        method = args.method or c.method
+        result = _plan_along(scenario, curve, method, args.gridpoints or c.gridpoints)
+        comparison = []
     print("\n".join(_plan_report(*result)))
     from coordspace.io.atomic import write_text
 
-    out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     # the plan folder carries its scenario, so that it can be verified on its own
     write_text(out / "scenario.yaml", Path(args.scenario).read_text(encoding="utf-8"))
-    written = _write_plan_outputs(*result, out, args.rate)
+    written = comparison + _write_plan_outputs(*result, out, args.rate)
     print("wrote " + ", ".join(str(p) for p in written))
     return 0
 
@@ -283,9 +333,13 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
     from coordspace.timing import CoordinationCurve
 
-    result = _plan_along(scenario, CoordinationCurve.from_expression("s1**2"), "auto", 1000)
+    paper = _plan_along(scenario, CoordinationCurve.from_expression("s1**2"), "auto", 1000)
+    print("\n".join(_plan_report(*paper)))
+    print("the planner (coordination: auto) beside the paper's s2 = s1²:")
+    result, planned = _auto_plan(scenario, 1000)
     print("\n".join(_plan_report(*result)))
-    written = _write_plan_outputs(*result, out, 1000.0)
+    written = [_write_comparison(out / "comparison.csv", planned)]
+    written += _write_plan_outputs(*result, out, 1000.0)
     print("wrote " + ", ".join(str(p) for p in written))
     return 0
 

@@ -58,7 +58,8 @@ class Coordination:
     """How the two robots are coordinated.
 
     Attributes:
-        curve: s2 as an expression of s1 (e.g. ``"s1**2"``), or None when not given.
+        curve: s2 as an expression of s1 (e.g. ``"s1**2"``), or None: the planner chooses
+            the curve (``coordination: auto``).
         method: Time-scaling method ("auto", "reachability", "integration",
             "dynamic_programming").
         gridpoints: Knots of the time-scaling grid.

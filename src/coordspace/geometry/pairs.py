@@ -17,25 +17,41 @@ from coordspace.geometry.segments import _closest_2d
 __all__ = ["capsule_distance_pairs"]
 
 
+#: Below this many samples the serial kernel is used: starting threads costs more.
+PARALLEL_THRESHOLD = 20_000
+
+
+@njit(cache=True, inline="always")
+def _sample_distance(points1, radii1, points2, radii2, distance, pair, k):  # pragma: no cover
+    """Closest capsule pair of sample k, written into distance[k] and pair[k]."""
+    n1, n2 = points1.shape[1] - 1, points2.shape[1] - 1
+    best = np.inf
+    best_code = 0
+    for i in range(n1):
+        p1x, p1y = points1[k, i, 0], points1[k, i, 1]
+        d1x, d1y = points1[k, i + 1, 0] - p1x, points1[k, i + 1, 1] - p1y
+        for j in range(n2):
+            p2x, p2y = points2[k, j, 0], points2[k, j, 1]
+            d2x, d2y = points2[k, j + 1, 0] - p2x, points2[k, j + 1, 1] - p2y
+            _, _, dist2 = _closest_2d(p1x - p2x, p1y - p2y, d1x, d1y, d2x, d2y)
+            value = math.sqrt(dist2) - radii1[i] - radii2[j]
+            if value < best:
+                best = value
+                best_code = i * n2 + j
+    distance[k] = best
+    pair[k] = best_code
+
+
 @njit(parallel=True, cache=True)
 def _pairs_2d(points1, radii1, points2, radii2, distance, pair):  # pragma: no cover - numba
-    n1, n2 = points1.shape[1] - 1, points2.shape[1] - 1
     for k in prange(points1.shape[0]):
-        best = np.inf
-        best_code = 0
-        for i in range(n1):
-            p1x, p1y = points1[k, i, 0], points1[k, i, 1]
-            d1x, d1y = points1[k, i + 1, 0] - p1x, points1[k, i + 1, 1] - p1y
-            for j in range(n2):
-                p2x, p2y = points2[k, j, 0], points2[k, j, 1]
-                d2x, d2y = points2[k, j + 1, 0] - p2x, points2[k, j + 1, 1] - p2y
-                _, _, dist2 = _closest_2d(p1x - p2x, p1y - p2y, d1x, d1y, d2x, d2y)
-                value = math.sqrt(dist2) - radii1[i] - radii2[j]
-                if value < best:
-                    best = value
-                    best_code = i * n2 + j
-        distance[k] = best
-        pair[k] = best_code
+        _sample_distance(points1, radii1, points2, radii2, distance, pair, k)
+
+
+@njit(cache=True)
+def _pairs_2d_serial(points1, radii1, points2, radii2, distance, pair):  # pragma: no cover
+    for k in range(points1.shape[0]):
+        _sample_distance(points1, radii1, points2, radii2, distance, pair, k)
 
 
 def capsule_distance_pairs(
@@ -61,5 +77,6 @@ def capsule_distance_pairs(
     distance = np.empty(points1.shape[0])
     pair = np.empty(points1.shape[0], dtype=np.int32)
     if distance.size:
-        _pairs_2d(points1, radii1, points2, radii2, distance, pair)
+        kernel = _pairs_2d if len(distance) >= PARALLEL_THRESHOLD else _pairs_2d_serial
+        kernel(points1, radii1, points2, radii2, distance, pair)
     return GridDistance(distance, pair)

@@ -254,9 +254,13 @@ def scenario_from_dict(data: object, source: str | None = None) -> Scenario:
     if tasks[0].name == tasks[1].name:
         raise r.error("robots[1].name", tasks[1].name, "must differ from robots[0].name")
     coord = Coordination()
-    if "coordination" in r.data and r.data["coordination"] is not None:
+    if r.data.get("coordination") == "auto":
+        pass  # the planner chooses the curve (also the default without a curve)
+    elif "coordination" in r.data and r.data["coordination"] is not None:
         c = _Reader(r.data["coordination"], "coordination", _COORD_KEYS, source)
         curve = c.text("curve", None)
+        if curve == "auto":
+            curve = None
         if curve is not None:
             from coordspace.timing.curve import CoordinationCurve
 

@@ -12,6 +12,7 @@ that need linear constraints can refuse them.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,6 +36,9 @@ class LinearConstraints:
         x_max: Upper bound of σ̇² from velocity limits [1/s²], shape (N,) (inf where none).
         names: Name of each row, e.g. "torque of joint 1 of robot 2 (right)".
         nonlinear: Why the true constraints are not linear in (u, x), or "" when they are.
+        left: (A, B, C) at the knots from the left, for curves whose second derivatives jump
+            at knots: the end of a stage sees these (interpolation scheme); None when they
+            equal A, B, C.
     """
 
     sigma: np.ndarray
@@ -46,6 +50,11 @@ class LinearConstraints:
     x_max: np.ndarray
     names: tuple[str, ...]
     nonlinear: str
+    left: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+
+    def with_left(self, left: LinearConstraints) -> LinearConstraints:
+        """These constraints with the left-hand rows of ``left`` (same knots and rows)."""
+        return dataclasses.replace(self, left=(left.A, left.B, left.C))
 
 
 def velocity_bound(sample: SystemSample, limits: SystemLimits) -> tuple[np.ndarray, np.ndarray]:

@@ -180,7 +180,8 @@ def _own(al, be, ga, gm, thr, tg, i, A, B, C, lower, upper, x_max, thr_a, thr_b)
 
 
 @njit(cache=True, error_model="numpy")
-def _solve(sigma, A, B, C, lower, upper, x_max, interp, x_start, x_end, thr_a, thr_b):
+def _solve(sigma, A, B, C, AL, BL, CL, lower, upper, x_max, interp, x_start, x_end, thr_a,
+           thr_b):
     """Backward and forward passes: (K, x, u, mvc, status, stage, tags)."""
     n_knots, n_rows = A.shape
     size = 4 * n_rows + 4
@@ -212,13 +213,17 @@ def _solve(sigma, A, B, C, lower, upper, x_max, interp, x_start, x_end, thr_a, t
     if x_end > x_max[last] * (1.0 + FEASIBILITY_TOLERANCE):
         tags[2] = _X_MAX
         return K, x, u, mvc, _END_HIGH, last, tags
-    K[last, 0] = K[last, 1] = x_end
+    if x_end < 0.0:  # free end: any σ̇² the last knot's own rows allow
+        K[last, 0] = 0.0
+        K[last, 1] = min(hi, x_max[last]) if not empty else 0.0
+    else:
+        K[last, 0] = K[last, 1] = x_end
     for i in range(last - 1, -1, -1):
         n_own = _own(al, be, ga, gm, thr, tg, i, A, B, C, lower, upper, x_max, thr_a, thr_b)
         d2 = 2.0 * (sigma[i + 1] - sigma[i])
         n = n_own
         if interp:
-            n = _add_rows(al, be, ga, gm, thr, tg, n, i + 1, A, B, C, lower, upper, d2, 1,
+            n = _add_rows(al, be, ga, gm, thr, tg, n, i + 1, AL, BL, CL, lower, upper, d2, 1,
                           thr_a, thr_b)
         n = _add(al, be, ga, gm, thr, tg, n, -d2, -1.0, -K[i + 1, 0], _NEXT_LOWER)
         if np.isfinite(K[i + 1, 1]):
@@ -240,6 +245,8 @@ def _solve(sigma, A, B, C, lower, upper, x_max, interp, x_start, x_end, thr_a, t
     for j in range(4):
         if bind[j] >= 0:
             tags[j] = tg[bind[j]]
+    if x_start < 0.0:  # free start: the largest controllable σ̇²
+        x_start = K[0, 1]
     if x_start > K[0, 1] + slack_hi:
         tags[0] = tags[1] = _NONE
         return K, x, u, mvc, _START_HIGH, 0, tags
@@ -277,8 +284,8 @@ def _check(constraints: LinearConstraints, x_start: float, x_end: float, scheme:
                          "must be linear in σ̈ and σ̇² for reachability (no viscous friction, "
                          "no torque–speed limits)")
     for name, value in (("x_start", x_start), ("x_end", x_end)):
-        if not (np.isfinite(value) and value >= 0):
-            raise ModelError(name, value, "must be a finite σ̇² ≥ 0 [1/s²]")
+        if value is not None and not (np.isfinite(value) and value >= 0):
+            raise ModelError(name, value, "must be a finite σ̇² ≥ 0 [1/s²], or None (free)")
     sigma = np.ascontiguousarray(constraints.sigma, dtype=float)
     if sigma.ndim != 1 or len(sigma) < 2:
         raise ModelError("constraints.sigma", sigma.shape, "must have shape (N,), N ≥ 2")
@@ -306,8 +313,8 @@ def _check(constraints: LinearConstraints, x_start: float, x_end: float, scheme:
 
 def solve_reachability(
     constraints: LinearConstraints,
-    x_start: float = 0.0,
-    x_end: float = 0.0,
+    x_start: float | None = 0.0,
+    x_end: float | None = 0.0,
     scheme: str = "interpolation",
     s: np.ndarray | None = None,
 ) -> PhaseSolution:
@@ -316,8 +323,9 @@ def solve_reachability(
     Args:
         constraints: Rows ℓ ≤ A u + B x + C ≤ h and x ≤ x_max at N knots (rows with both
             bounds infinite are ignored, x_max may be infinite).
-        x_start: σ̇² at σ = 0 [1/s²] (0: from rest).
-        x_end: σ̇² at σ = 1 [1/s²] (0: to rest).
+        x_start: σ̇² at σ = 0 [1/s²] (0: from rest); None: free (the largest controllable),
+            for curves that stand still there (both ds/dσ = 0), where σ̇ moves nothing.
+        x_end: σ̇² at σ = 1 [1/s²] (0: to rest); None: free (anything the last knot allows).
         scheme: ``"interpolation"`` (each stage enforces the rows of both its knots) or
             ``"collocation"`` (only those of its first knot; the last knot's rows are not
             enforced, as in toppra).
@@ -341,13 +349,17 @@ def solve_reachability(
             unbounded above on a stage.
     """
     sigma, (A, B, C, lower, upper), x_max = _check(constraints, x_start, x_end, scheme)
+    left = constraints.left
+    AL, BL, CL = (A, B, C) if left is None else (
+        np.ascontiguousarray(a, dtype=float) for a in left)
     none = ~(np.isfinite(lower) | np.isfinite(upper))
     thr_a = ZERO_INERTIA * np.max(np.where(none, 0.0, np.abs(A)), axis=0, initial=0.0)
     thr_b = ZERO_INERTIA * np.max(np.where(none, 0.0, np.abs(B)), axis=0, initial=0.0)
     start = time.perf_counter()
     K, x, u, mvc, status, stage, tags = _solve(
-        sigma, A, B, C, lower, upper, x_max, scheme == "interpolation", float(x_start),
-        float(x_end), thr_a, thr_b)
+        sigma, A, B, C, AL, BL, CL, lower, upper, x_max, scheme == "interpolation",
+        -1.0 if x_start is None else float(x_start), -1.0 if x_end is None else float(x_end),
+        thr_a, thr_b)
     elapsed = time.perf_counter() - start
     if status == _UNBOUNDED:
         raise ModelError("constraints", f"stage σ ∈ [{sigma[stage]:.6g}, {sigma[stage + 1]:.6g}]",

@@ -45,8 +45,31 @@ def _with_corner_stops(cons: LinearConstraints, curve) -> LinearConstraints:
     return dataclasses.replace(cons, x_max=x_max)
 
 
+def _with_left_limits(system, sample, curve) -> LinearConstraints:
+    """The constraints, with left-hand limits at the knots where the curve has breakpoints."""
+    cons = linear_constraints(sample, system.limits)
+    inner = np.asarray(getattr(curve, "breakpoints", ()), dtype=float)
+    if not np.any((inner > 0) & (inner < 1)):
+        return cons
+    sigma = sample.sigma
+    left = np.concatenate(([sigma[0]], np.nextafter(sigma[1:], -np.inf)))
+    left = np.maximum(left, np.concatenate(([sigma[0]], sigma[:-1])))
+    return cons.with_left(linear_constraints(system.evaluate(left), system.limits))
+
+
+def _free_ends(sample, x0: float, x1: float):
+    """None (free) for an end where the curve stands still (ds1 = ds2 = 0) and rest is asked.
+
+    There both robots are at rest whatever σ̇ is, so "rest to rest" asks nothing of σ̇.
+    """
+    still = np.all(np.abs(sample.ds[[0, -1]]) <= 1e-12, axis=1)
+    return (None if still[0] and x0 == 0 else x0), (None if still[1] and x1 == 0 else x1)
+
+
 def _stage_points(sigma: np.ndarray, per_stage: int) -> tuple[np.ndarray, np.ndarray]:
-    frac = np.arange(1, per_stage + 1) / (per_stage + 1)
+    # interior points, and the left limit at the stage's end (the curve's second
+    # derivatives may jump at a knot: the end of a stage sees the left-hand values)
+    frac = np.append(np.arange(1, per_stage) / per_stage, 1.0 - 1e-9)
     pts = sigma[:-1, None] + np.diff(sigma)[:, None] * frac[None, :]
     stage = np.repeat(np.arange(len(sigma) - 1), per_stage)
     return pts.ravel(), stage
@@ -75,7 +98,7 @@ def _excess(dense: LinearConstraints, stage: np.ndarray, sol: PhaseSolution):
     return out_hi, out_lo, out_v, max(float(rel.max(initial=0)), float(rel_v.max(initial=0)))
 
 
-def _continuous_reachability(system, cons, s, x0, x1, scheme, per_stage=6, iterations=8):
+def _continuous_reachability(system, cons, s, x0, x1, scheme, per_stage=10, iterations=8):
     from coordspace.timing.reachability import solve_reachability
 
     pts, stage = _stage_points(cons.sigma, per_stage)
@@ -89,9 +112,9 @@ def _continuous_reachability(system, cons, s, x0, x1, scheme, per_stage=6, itera
         upper, lower, x_max = cons.upper.copy(), cons.lower.copy(), cons.x_max.copy()
         for side in (0, 1):  # both knots of each offending stage
             idx = np.arange(len(hi)) + side
-            np.subtract.at(upper, idx, 1.25 * hi)
-            np.add.at(lower, idx, 1.25 * lo)
-            np.subtract.at(x_max, idx, 1.25 * vel)
+            np.subtract.at(upper, idx, 2.0 * hi)
+            np.add.at(lower, idx, 2.0 * lo)
+            np.subtract.at(x_max, idx, 2.0 * vel)
         cons = dataclasses.replace(cons, upper=upper, lower=lower,
                                    x_max=np.maximum(x_max, 0.0))
         sol = solve_reachability(cons, x_start=x0, x_end=x1, scheme=scheme, s=s)
@@ -139,7 +162,7 @@ def time_scale(
     x0, x1 = float(start_speed) ** 2, float(end_speed) ** 2
     if method in ("auto", "reachability"):
         sample = system.evaluate(timing_grid(curve, gridpoints))
-        cons = _with_corner_stops(linear_constraints(sample, system.limits), curve)
+        cons = _with_corner_stops(_with_left_limits(system, sample, curve), curve)
         if method == "auto":
             method = "integration" if cons.nonlinear else "reachability"
     if method == "reachability":
@@ -148,6 +171,7 @@ def time_scale(
                 "method", method,
                 f"cannot handle {cons.nonlinear} (not linear in σ̈ and σ̇²): use "
                 "method='integration' or 'dynamic_programming'")
+        x0, x1 = _free_ends(sample, x0, x1)
         if continuous:
             solution = _continuous_reachability(system, cons, sample.s, x0, x1, scheme)
         else:

@@ -109,7 +109,8 @@ class Trajectory:
         u = np.diff(x) / (2 * np.diff(solution.sigma))
         ddsigma = np.append(u, u[-1])
         knots = _motion(system, t, solution.sigma, np.sqrt(x), ddsigma)
-        label = getattr(system.curve, "label", str(system.curve))
+        curve = system.curve
+        label = curve.label if hasattr(curve, "label") else str(curve)
         return cls(solution.method, label, solution, knots, system)
 
     @property

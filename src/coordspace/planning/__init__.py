@@ -1,0 +1,19 @@
+"""Planning: the solo lower bound, baselines and the minimum-makespan planner."""
+
+from coordspace.planning.baselines import diagram_path, least_delay
+from coordspace.planning.motion import MotionCurve, exact_trajectory
+from coordspace.planning.planner import PlanCandidate, PlanResult, plan
+from coordspace.planning.solo import SoloCurve, SoloMotion, solo_motions
+
+__all__ = [
+    "MotionCurve",
+    "PlanCandidate",
+    "PlanResult",
+    "SoloCurve",
+    "SoloMotion",
+    "diagram_path",
+    "exact_trajectory",
+    "least_delay",
+    "plan",
+    "solo_motions",
+]

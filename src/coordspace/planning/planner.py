@@ -1,0 +1,228 @@
+"""The planner: the fastest certified collision-free coordination, and what it compares with.
+
+Route: map and certify the coordination space (deadlock → :class:`NoCoordinationError`);
+compute each robot's solo optimum (the lower bound T_lb); if the solo optima started together
+are certified clear they are the answer. Otherwise each homotopy class — "robot 1 passes
+first", "robot 2 passes first" — is seeded by its delay motion (the leader on its solo
+optimum, the follower on its own, started just late enough), which is re-timed optimally
+along its curve and refined locally with the fast time scaling in the loop (:mod:`.refine`).
+Every candidate is certified collision-free and time-scaled; the delay motions themselves
+and every baseline that yields a trajectory are candidates too, so the fastest certified
+one never loses to a baseline it computed.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from coordspace.cspace import clearance_along, map_coordination_space, require_monotone_path
+from coordspace.exceptions import CoordspaceError
+from coordspace.planning.baselines import diagram_path, least_delay, smooth_monotone
+from coordspace.planning.motion import MotionCurve, exact_trajectory
+from coordspace.planning.refine import refine_curve
+from coordspace.planning.solo import solo_motions
+from coordspace.scenario import Scenario
+from coordspace.timing import CoordinationCurve, Trajectory, time_scale
+
+__all__ = ["PlanCandidate", "PlanResult", "plan"]
+
+
+@dataclass(frozen=True)
+class PlanCandidate:
+    """One way of coordinating the robots, with its figures.
+
+    Attributes:
+        method: e.g. "planner", "straight s2 = s1", "delay (robot 1 first)".
+        makespan: Time until both robots have arrived [s] (inf when it failed).
+        clearance: Certified lower bound of the clearance along it [m] (nan when failed).
+        planning_time: Time spent computing it [s].
+        curve: Its coordination curve (None for a failure).
+        trajectory: Its time-scaled trajectory pair, where one was computed.
+        note: Why it failed, or how it was obtained.
+    """
+
+    method: str
+    makespan: float
+    clearance: float
+    planning_time: float
+    curve: CoordinationCurve | None = None
+    trajectory: Trajectory | None = field(default=None, repr=False)
+    note: str = ""
+
+    @property
+    def feasible(self) -> bool:
+        """Whether it gives a collision-free motion."""
+        return math.isfinite(self.makespan)
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """The planner's answer.
+
+    Attributes:
+        best: The chosen (fastest certified) candidate; its trajectory is set.
+        baselines: The baselines, in a fixed order.
+        lower_bound: T_lb = max(T1*, T2*) [s].
+        solo_durations: (T1*, T2*) [s].
+        coordination_map: The mapped coordination space.
+        planning_time: Total wall time [s].
+    """
+
+    best: PlanCandidate
+    baselines: tuple[PlanCandidate, ...]
+    lower_bound: float
+    solo_durations: tuple[float, float]
+    coordination_map: object = field(repr=False)
+    planning_time: float = 0.0
+
+    @property
+    def gap(self) -> float:
+        """best makespan / T_lb − 1."""
+        return self.best.makespan / self.lower_bound - 1.0
+
+    @property
+    def rows(self) -> list[dict]:
+        """The comparison table: the planner first, then every baseline."""
+        out = []
+        for c in (self.best, *self.baselines):
+            out.append({"method": c.method, "makespan_s": c.makespan,
+                        "gap_to_lower_bound": c.makespan / self.lower_bound - 1.0,
+                        "min_clearance_m": c.clearance, "planning_time_s": c.planning_time,
+                        "note": c.note})
+        return out
+
+    def table(self) -> str:
+        """A plain-text comparison table."""
+        lines = [f"{'method':<28}{'makespan s':>12}{'gap to T_lb':>13}{'clearance mm':>14}"
+                 f"{'time s':>9}"]
+        for row in self.rows:
+            ok = math.isfinite(row["makespan_s"])
+            lines.append(
+                f"{row['method']:<28}"
+                + (f"{row['makespan_s']:>12.4f}{row['gap_to_lower_bound'] * 100:>12.2f}%"
+                   f"{row['min_clearance_m'] * 1000:>14.2f}" if ok else f"{'—':>12}{'—':>13}"
+                   f"{'—':>14}")
+                + f"{row['planning_time_s']:>9.3f}" + (f"  ({row['note']})" if row["note"] else ""))
+        t1, t2 = self.solo_durations
+        lines.append(f"lower bound T_lb = max(T1*, T2*) = {self.lower_bound:.4f} s "
+                     f"(T1* = {t1:.4f} s, T2* = {t2:.4f} s)")
+        return "\n".join(lines)
+
+
+def _timed(method, fn) -> PlanCandidate:
+    t0 = time.perf_counter()
+    try:
+        cand = fn()
+    except CoordspaceError as exc:
+        return PlanCandidate(method, math.inf, math.nan, time.perf_counter() - t0,
+                             note=" ".join(str(exc).split())[:160])
+    return PlanCandidate(cand.method, cand.makespan, cand.clearance,
+                         time.perf_counter() - t0, cand.curve, cand.trajectory, cand.note)
+
+
+def plan(
+    scenario: Scenario,
+    resolution: int = 150,
+    gridpoints: int = 1000,
+    refine_evaluations: int = 60,
+    progress: Callable[[float, str], None] | None = None,
+) -> PlanResult:
+    """The minimum-makespan certified collision-free coordination of the scenario's robots.
+
+    Args:
+        scenario: The scenario.
+        resolution: Grid points per axis of the coordination-space map.
+        gridpoints: Knots of the final time scalings.
+        refine_evaluations: Budget of fast time scalings per refined curve.
+        progress: Called with (fraction done, message).
+
+    Raises:
+        EndpointCollisionError: Start or goal in collision.
+        NoCoordinationError: No monotone collision-free curve exists (deadlock).
+    """
+    report = progress or (lambda fraction, message: None)
+    t_start = time.perf_counter()
+    report(0.0, "mapping the coordination space")
+    cmap = map_coordination_space(scenario, resolution=resolution)
+    space = cmap.space
+    require_monotone_path(space, cmap.distance_map, cmap.certificate)
+    d0 = space.safety_margin
+    report(0.15, "solo optima")
+    solos = solo_motions(scenario, gridpoints)
+    # the bound from a grid 8 times finer: the discretised optimum approaches T* from above,
+    # so the finer one is the tighter (and safer) lower bound
+    fine = solo_motions(scenario, 8 * gridpoints)
+    t_lb = max(s.duration for s in fine)
+
+    def along(method: str, curve: CoordinationCurve, note: str = "") -> PlanCandidate:
+        cl = clearance_along(space, curve)
+        if not cl.is_clear(d0):
+            raise CoordspaceError(
+                f"collides: distance {cl.sampled_minimum * 1000:.3g} mm at s1 = {cl.s1:.3f}, "
+                f"s2 = {cl.s2:.3f}" if cl.sampled_minimum <= d0 else "not certified clear")
+        tr = time_scale(scenario, curve, gridpoints=gridpoints)
+        return PlanCandidate(method, tr.duration, cl.lower_bound, 0.0, curve, tr, note)
+
+    report(0.25, "baselines")
+    baselines = [_timed("straight s2 = s1", lambda: along("straight s2 = s1",
+                                                          CoordinationCurve.diagonal()))]
+    if scenario.coordination.curve:
+        user = CoordinationCurve.from_expression(scenario.coordination.curve)
+        baselines.append(_timed(f"given {user.label}", lambda: along(f"given {user.label}",
+                                                                     user)))
+    tried = []
+    for leader in (0, 1):
+        name = f"delay (robot {leader + 1} first)"
+
+        def delay_candidate(leader=leader, name=name):
+            curve, cl = least_delay(space, solos, leader)
+            exact = exact_trajectory(scenario, curve)
+            return PlanCandidate(name, curve.makespan, cl.lower_bound, 0.0, curve, exact,
+                                 curve.label.removeprefix("delay: "))
+
+        cand = _timed(name, delay_candidate)
+        baselines.append(cand)
+        if cand.feasible:  # the delayed motion itself, and re-timed along its curve
+            tried.append(cand)
+            tried.append(_timed(name, lambda c=cand: along("planner", c.curve,
+                                                           f"{c.method}, re-timed")))
+
+    def diagram():
+        curve = smooth_monotone(space, diagram_path(cmap))
+        return along("coordination diagram", curve, "shortest free path, smoothed")
+
+    baselines.append(_timed("coordination diagram", diagram))
+    tried += [b for b in baselines if b.trajectory is not None and b not in tried]
+
+    report(0.45, "planner")
+    together = MotionCurve(solos, (0.0, 0.0), "solo optima together")
+    if clearance_along(space, together).is_clear(d0):
+        cl = clearance_along(space, together)
+        tried.append(PlanCandidate("planner", together.makespan, cl.lower_bound, 0.0,
+                                   together, exact_trajectory(scenario, together),
+                                   "solo optima, compatible"))
+    else:
+        for k, seed in enumerate(b for b in baselines if b.method.startswith("delay")
+                                 and b.feasible):
+            name = f"{seed.method}, refined"
+            report(0.5 + 0.2 * k, name)
+
+            def refined(seed=seed, name=name):
+                curve, _ = refine_curve(scenario, space, seed.curve,
+                                        evaluations=refine_evaluations)
+                return along("planner", curve, name)
+
+            tried.append(_timed(name, refined))
+    feasible = [c for c in tried if c.feasible and c.trajectory is not None]
+    if not feasible:
+        raise CoordspaceError("no candidate coordination could be certified and time-scaled")
+    best = min(feasible, key=lambda c: c.makespan)
+    total = time.perf_counter() - t_start
+    best = PlanCandidate("planner", best.makespan, best.clearance, total, best.curve,
+                         best.trajectory, best.note)
+    report(1.0, "done")
+    return PlanResult(best, tuple(baselines), t_lb, (fine[0].duration, fine[1].duration),
+                      cmap, total)

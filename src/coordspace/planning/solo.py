@@ -1,0 +1,91 @@
+"""Each robot alone, time-optimal along its own path: the lower bound of any coordination.
+
+No coordination can finish before T_lb = max(T1*, T2*), where T_r* is robot r's minimum
+time along its path, rest to rest, ignoring the other robot (the dynamics are decoupled,
+so the other robot waiting at its start does not change T_r*).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from coordspace.scenario import Scenario
+from coordspace.timing import Trajectory, time_scale
+from coordspace.timing.curve import CurveSample
+
+__all__ = ["SoloCurve", "SoloMotion", "solo_motions"]
+
+
+@dataclass(frozen=True)
+class SoloCurve:
+    """The curve along which robot ``robot`` moves its whole path and the other one stays."""
+
+    robot: int
+
+    @property
+    def label(self) -> str:
+        """Human-readable name."""
+        return f"robot {self.robot + 1} alone"
+
+    breakpoints = np.array([0.0, 1.0])
+    corners = np.array([])
+
+    def evaluate(self, sigma) -> CurveSample:
+        """s_r = σ for the moving robot, s = 0 for the other."""
+        sigma = np.asarray(sigma, dtype=float)
+        one, zero = np.ones_like(sigma), np.zeros_like(sigma)
+        moving = (sigma.copy(), one, zero)
+        still = (zero, zero, zero)
+        a, b = (moving, still) if self.robot == 0 else (still, moving)
+        return CurveSample(a[0], b[0], a[1], b[1], a[2], b[2])
+
+    def __call__(self, sigma):
+        """(s1(σ), s2(σ))."""
+        smp = self.evaluate(sigma)
+        return smp.s1, smp.s2
+
+
+@dataclass(frozen=True)
+class SoloMotion:
+    """A robot's time-optimal motion along its own path.
+
+    Attributes:
+        robot: 0 or 1.
+        trajectory: The time scaling (the other robot at rest at its start).
+    """
+
+    robot: int
+    trajectory: Trajectory
+
+    @property
+    def duration(self) -> float:
+        """T_r* [s]."""
+        return self.trajectory.duration
+
+    def s_at(self, t: np.ndarray) -> np.ndarray:
+        """The robot's path parameter at times ``t`` [s]: 0 before 0, 1 after arriving.
+
+        Evaluated from the time scaling's knots (constant σ̈ per stage), without the
+        dynamics, so that it is cheap.
+        """
+        t = np.asarray(t, dtype=float)
+        sol = self.trajectory.solution
+        tk, sk, xk = self.trajectory.t, sol.sigma, np.maximum(sol.x, 0.0)
+        u = np.diff(xk) / (2 * np.diff(sk))
+        tc = np.clip(t, 0.0, tk[-1])
+        k = np.clip(np.searchsorted(tk, tc, side="right") - 1, 0, len(u) - 1)
+        tau = tc - tk[k]
+        s = sk[k] + np.sqrt(xk[k]) * tau + 0.5 * u[k] * tau**2
+        return np.clip(np.where(t >= tk[-1], 1.0, s), 0.0, 1.0)
+
+
+def solo_motions(scenario: Scenario, gridpoints: int = 1000) -> tuple[SoloMotion, SoloMotion]:
+    """Both robots' solo time-optimal motions along their paths, rest to rest.
+
+    The durations are the discretised optima at ``gridpoints`` knots, which approach T_r*
+    from above as the grid is refined.
+    """
+    return tuple(SoloMotion(r, time_scale(scenario, SoloCurve(r), gridpoints=gridpoints))
+                 for r in (0, 1))  # type: ignore[return-value]

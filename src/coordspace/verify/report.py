@@ -1,0 +1,219 @@
+"""``verify_plan``: re-check an exported plan folder against its scenario, independently.
+
+It reads only the folder's ``scenario.yaml``, ``trajectory.csv`` (and ``summary.json`` for the
+export rate) and uses only the robot models, the paths and the geometry kernels, never the
+planner's objects. Four checks:
+
+1. consistency: torques equal inverse dynamics, joints lie on the paths, the task completes
+   (:mod:`coordspace.verify.consistency`);
+2. limits: every limit in continuous time (:mod:`coordspace.verify.limits`);
+3. clearance: a guaranteed lower bound of the robots' distance along time
+   (:mod:`coordspace.verify.clearance`);
+4. drift: an open-loop forward-dynamics simulation under the planned torques
+   (:mod:`coordspace.verify.simulate`); reported, and a failure only past ``drift_tolerance``.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from coordspace.verify.clearance import ClearanceCertificate, certify_clearance
+from coordspace.verify.consistency import ConsistencyReport, check_consistency
+from coordspace.verify.limits import LimitAudit, audit_limits
+from coordspace.verify.plan_file import load_plan
+from coordspace.verify.simulate import OpenLoopSimulation, simulate_open_loop
+
+__all__ = ["VerificationReport", "verify_plan"]
+
+logger = logging.getLogger(__name__)
+
+Progress = Callable[[float, str], None]
+
+#: An excess between samples up to this (relative) is what a coarse export rate costs.
+_SMALL_EXCESS = 0.01
+
+
+@dataclass(frozen=True)
+class VerificationReport:
+    """The outcome of :func:`verify_plan`.
+
+    Attributes:
+        directory: The plan folder.
+        scenario_name: The scenario's name.
+        robot_names: Robot 1's and robot 2's names.
+        duration: Duration of the plan [s].
+        samples: Number of samples in the CSV.
+        rate_hz: Export rate [Hz].
+        consistency: Torques against inverse dynamics, joints against the paths.
+        limits: The largest ratio to each kind of limit.
+        clearance: The clearance certificate.
+        drift: The open-loop simulation's drift.
+        drift_tolerance: Largest end-effector drift from the path that passes [m], or None
+            (drift reported only).
+        seconds: Wall time of the verification [s].
+    """
+
+    directory: Path
+    scenario_name: str
+    robot_names: tuple[str, str]
+    duration: float
+    samples: int
+    rate_hz: float
+    consistency: ConsistencyReport
+    limits: LimitAudit
+    clearance: ClearanceCertificate
+    drift: OpenLoopSimulation
+    drift_tolerance: float | None
+    seconds: float
+
+    @property
+    def drift_passed(self) -> bool:
+        """Whether the drift is within ``drift_tolerance`` (always, when that is None)."""
+        return self.drift_tolerance is None or all(
+            d.max_path_drift <= self.drift_tolerance for d in self.drift.robots)
+
+    @property
+    def passed(self) -> bool:
+        """Whether every check passes."""
+        return (self.consistency.passed and self.limits.passed and self.clearance.passed
+                and self.drift_passed)
+
+    @property
+    def reasons(self) -> tuple[str, ...]:
+        """One line per failed check (empty when the plan passes)."""
+        out = []
+        dyn, path = self.consistency.dynamics, self.consistency.path
+        if not dyn.passed:
+            out.append(f"torque does not match inverse dynamics of (q, q̇, q̈): residual "
+                       f"{dyn.value:.3g} of the torque limit at {dyn.where} (tolerance "
+                       f"{dyn.tolerance:.3g})")
+        if not path.passed:
+            out.append(f"path: the end effector of q is {path.value * 1000:.6g} mm from its "
+                       f"path at s, {path.where} (tolerance {path.tolerance * 1000:.3g} mm)")
+        if not self.consistency.completes_task:
+            out.append(f"task: the motion runs from s = {self.consistency.start_s} to "
+                       f"{self.consistency.end_s}, not from (0, 0) to (1, 1)")
+        lim = self.limits
+        for r in lim.violations:
+            if r.sample_ratio > 1 + lim.tolerance:
+                place = f"at the samples (ratio {r.sample_ratio:.6g}, tolerance {lim.tolerance:g})"
+            else:
+                advice = ("; export at a higher rate" if r.between_ratio <= 1 + _SMALL_EXCESS
+                          else "")
+                place = (f"between samples (ratio {r.between_ratio:.6g} on the interpolated "
+                         f"motion, tolerance {lim.interpolation_tolerance:g}{advice})")
+            out.append(f"{r.kind.replace('_', ' ')} limit exceeded {place}: largest ratio "
+                       f"{r.ratio:.6g} at {r.where}, t = {r.t:.6f} s")
+        if not self.clearance.passed:
+            out.append(self.clearance.reason(self.robot_names))
+        if not self.drift_passed:
+            for d in self.drift.robots:
+                if d.max_path_drift > self.drift_tolerance:  # type: ignore[operator]
+                    out.append(f"drift: {d.robot}'s open-loop end effector leaves its path by "
+                               f"{d.max_path_drift * 1000:.3g} mm at t = "
+                               f"{d.time_of_max_path_drift:.6f} s (tolerance "
+                               f"{self.drift_tolerance * 1000:.3g} mm)")  # type: ignore[operator]
+        return tuple(out)
+
+    def lines(self) -> list[str]:
+        """The report as lines of text, for printing."""
+        c, lim, cl, sim = self.consistency, self.limits, self.clearance, self.drift
+        verdict = "passed" if self.passed else "FAILED"
+        out = [
+            f"verification of {self.directory} ({self.scenario_name}): {verdict}",
+            f"  plan: {self.duration:.6f} s, {self.samples} samples at {self.rate_hz:g} Hz; "
+            f"checked in {self.seconds:.2f} s",
+            f"  dynamics: |τ − inverse dynamics| ≤ {c.dynamics.value:.3g} of the torque limit "
+            f"({c.dynamics.where})",
+            f"  path: |FK(q) − G(s)| ≤ {c.path.value * 1000:.3g} mm ({c.path.where}); "
+            f"s from {c.start_s} to {c.end_s}",
+            f"  limits ({lim.instants} instants per robot; tolerance {lim.tolerance:g} at the "
+            f"samples, {lim.interpolation_tolerance:g} between):",
+        ]
+        out += [f"    {r.describe()}" for r in lim.ratios]
+        a, b = cl.interval_of_lower_bound
+        out.append(f"  clearance: ≥ {cl.lower_bound * 1000:.3f} mm guaranteed (between t = "
+                   f"{a:.6f} and {b:.6f} s), smallest sampled {cl.sampled_minimum * 1000:.3f} "
+                   f"mm at t = {cl.time_of_sampled_minimum:.6f} s; safety margin "
+                   f"{cl.safety_margin * 1000:g} mm")
+        out.append(f"  open-loop drift ({sim.method}, rtol {sim.rtol:g}, atol {sim.atol:g}, "
+                   f"torque linear between samples, {sim.seconds:.2f} s):")
+        for r, d in enumerate(sim.robots, start=1):
+            out.append(f"    robot {r} ({d.robot}): from the path ≤ {d.max_path_drift * 1000:.4g} "
+                       f"mm ({d.end_path_drift * 1000:.4g} mm at the end); from the plan ≤ "
+                       f"{d.max_tracking_drift * 1000:.4g} mm ({d.end_tracking_drift * 1000:.4g}"
+                       " mm at the end)")
+        out += [f"  FAILED: {reason}" for reason in self.reasons]
+        return out
+
+
+def verify_plan(
+    directory: str | Path,
+    *,
+    progress: Progress | None = None,
+    tolerance: float = 1e-6,
+    interpolation_tolerance: float = 1e-3,
+    path_tolerance: float = 1e-6,
+    per_interval: int = 16,
+    drift_tolerance: float | None = None,
+    method: str = "DOP853",
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+) -> VerificationReport:
+    """Re-check the plan in ``directory`` against its scenario.
+
+    Args:
+        directory: A folder written by ``coordspace plan``.
+        progress: Called as ``progress(fraction, message)``, fraction in [0, 1], during the
+            long steps.
+        tolerance: Relative tolerance of the limits at the samples and of the torques
+            against inverse dynamics.
+        interpolation_tolerance: Relative tolerance of the limits between samples.
+        path_tolerance: Largest distance of the planned end effector from its path point [m].
+        per_interval: Instants per sample interval in the limit audit.
+        drift_tolerance: Largest open-loop drift from the path that passes [m]; None: the
+            drift is reported only.
+        method: solve_ivp method of the simulation.
+        rtol: Relative tolerance of the simulation.
+        atol: Absolute tolerance of the simulation.
+
+    Returns:
+        The report; ``report.passed`` tells whether the plan holds, ``report.reasons`` why not.
+
+    Raises:
+        PlanFileError: The folder, its CSV or summary is missing or malformed.
+        ScenarioError: Its scenario.yaml is invalid.
+        SimulationError: The open-loop simulation failed.
+    """
+    start = time.perf_counter()
+
+    def step(fraction: float, message: str) -> None:
+        if progress is not None:
+            progress(min(max(fraction, 0.0), 1.0), message)
+
+    step(0.0, "reading the plan")
+    motion = load_plan(directory)
+    logger.info("read %s: %d samples over %.6g s", directory, motion.n_samples, motion.duration)
+    step(0.02, "checking torques against inverse dynamics")
+    consistency = check_consistency(motion, tolerance=tolerance, path_tolerance=path_tolerance)
+    step(0.04, "auditing the limits")
+    limits = audit_limits(motion, tolerance=tolerance,
+                          interpolation_tolerance=interpolation_tolerance,
+                          per_interval=per_interval)
+    step(0.08, "certifying the clearance")
+    clearance = certify_clearance(motion)
+    logger.info("clearance ≥ %.6g m guaranteed; limits: largest ratio %.9g", clearance.lower_bound,
+                limits.max_ratio)
+    drift = simulate_open_loop(
+        motion, method=method, rtol=rtol, atol=atol,
+        progress=lambda f, m: step(0.1 + 0.9 * f, m))
+    step(1.0, "done")
+    names = (motion.robots[0].name, motion.robots[1].name)
+    return VerificationReport(
+        Path(directory), motion.scenario.name, names, motion.duration, motion.n_samples,
+        motion.rate_hz, consistency, limits, clearance, drift, drift_tolerance,
+        time.perf_counter() - start)
