@@ -281,6 +281,17 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_verify(args: argparse.Namespace) -> int:
+    from coordspace.verify import verify_plan
+
+    report = verify_plan(args.directory, progress=_ProgressBar("verifying"))
+    print("\n".join(report.lines()))
+    if not report.passed:
+        print(f"coordspace: verification failed: {'; '.join(report.reasons)}", file=sys.stderr)
+        return 1
+    return 0
+
+
 def _cmd_demo(args: argparse.Namespace) -> int:
     import matplotlib
 
@@ -391,6 +402,9 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--rate", type=_rate, default=1000.0,
                       help="export sample rate [Hz] (default 1000)")
     plan.set_defaults(func=_cmd_plan)
+    verify = sub.add_parser("verify", help="re-check an exported plan against its scenario")
+    verify.add_argument("directory", help="a plan folder written by 'coordspace plan'")
+    verify.set_defaults(func=_cmd_verify)
     demo = sub.add_parser("demo", help="run the embedded two-SCARA demo")
     demo.add_argument("-o", "--output", default="coordspace-demo",
                       help="output folder (default: ./coordspace-demo/)")

@@ -15,7 +15,10 @@ interval of length h, with an acceleration bound :math:`A_j` of :math:`|\ddot\va
     \qquad
     d(t) \ge \tfrac12\big(d(t_k) + d(t_{k+1}) - V h\big),
 
-the best bound from the two ends (d falls at most at rate V from either end). ``A_j`` is the
+the best bound from the two ends (d falls at most at rate V from either end). Where that
+does not clear d0 but both samples do, the interval is bisected (up to 2¹⁰ parts): the
+distance is evaluated on the Hermite motion inside it and the same bound applied to each
+part, which halves the loss at every split. ``A_j`` is the
 largest of :math:`|\ddot\varphi_j|` at the interval's two samples, of the mean acceleration
 :math:`|\Delta\dot\varphi_j| / h` and of the cubic Hermite interpolant's accelerations at
 both ends; so the bound holds for both of the verifier's models of the motion between samples
@@ -32,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from coordspace.geometry.pairs import capsule_distance_pairs
+from coordspace.verify.interpolation import _hermite
 from coordspace.verify.plan_file import PlannedMotion
 
 __all__ = ["ClearanceCertificate", "certify_clearance"]
@@ -140,5 +144,39 @@ def certify_clearance(motion: PlannedMotion) -> ClearanceCertificate:
              + _link_speed_bound(arms[1].lengths, r2.q, r2.dq, r2.ddq, h))
     d = result.distance
     lower = np.minimum((d[:-1] + d[1:] - speed * h) / 2, np.minimum(d[:-1], d[1:]))
-    return ClearanceCertificate(motion.t, d, lower, links, speed,
-                                motion.scenario.safety_margin)
+    d0 = motion.scenario.safety_margin
+    for k in np.flatnonzero((lower <= d0) & (np.minimum(d[:-1], d[1:]) > d0)):
+        lower[k] = _refined_bound(motion, k, float(d[k]), float(d[k + 1]), float(speed[k]), d0)
+    return ClearanceCertificate(motion.t, d, lower, links, speed, d0)
+
+
+def _refined_bound(motion: PlannedMotion, k: int, d_a: float, d_b: float, speed: float,
+                   d0: float, depth: int = 10) -> float:
+    """The bound on interval k by bisection, sampling the Hermite motion inside it.
+
+    The speed bound of the whole interval holds on every part of it, so each split halves
+    what the bound loses; splitting stops where the part is certified above d0.
+    """
+    arms = motion.scenario.arms
+    h = motion.t[k + 1] - motion.t[k]
+
+    def distance(theta: float) -> float:
+        pts = []
+        for arm, robot in zip(arms, motion.robots, strict=True):
+            q, _ = _hermite(robot.q[k], robot.dq[k], robot.q[k + 1], robot.dq[k + 1], h, theta)
+            pts.append(arm.forward_kinematics(np.asarray(q, dtype=float).reshape(1, -1)))
+        return float(capsule_distance_pairs(pts[0], arms[0].radii, pts[1],
+                                            arms[1].radii).distance[0])
+
+    stack = [(0.0, 1.0, d_a, d_b, 0)]
+    worst = np.inf
+    while stack:
+        a, b, da, db, level = stack.pop()
+        bound = min((da + db - speed * (b - a) * h) / 2, da, db)
+        if bound > d0 or level >= depth or min(da, db) <= d0:
+            worst = min(worst, bound)
+            continue
+        m = (a + b) / 2
+        dm = distance(m)
+        stack += [(a, m, da, dm, level + 1), (m, b, dm, db, level + 1)]
+    return worst
