@@ -13,7 +13,7 @@ import pytest
 from coordspace.cspace import CoordinationSpace, clearance_along
 from coordspace.exceptions import EndpointCollisionError, NoCoordinationError
 from coordspace.io import demo_scenario_path, load_scenario
-from coordspace.planning import plan, solo_motions
+from coordspace.planning import plan, solo_durations, solo_motions
 
 sys.path.insert(0, str(Path(__file__).parents[1] / "cspace"))
 from scenarios import two_arm_scenario
@@ -51,11 +51,11 @@ def test_planned_curve_is_certified_and_the_trajectory_audited(demo_plan):
 
 
 def test_lower_bound_is_the_slower_solo_optimum(demo_plan):
-    solos = solo_motions(load_scenario(demo_scenario_path()), 8000)
+    fine = solo_durations(load_scenario(demo_scenario_path()), 4000)
     coarse = solo_motions(load_scenario(demo_scenario_path()), 1000)
-    assert all(c.duration >= f.duration for c, f in zip(coarse, solos, strict=True))
-    assert demo_plan.lower_bound == pytest.approx(max(s.duration for s in solos), rel=1e-12)
-    assert demo_plan.solo_durations == pytest.approx([s.duration for s in solos], rel=1e-12)
+    assert all(c.duration >= f for c, f in zip(coarse, fine, strict=True))
+    assert demo_plan.lower_bound == pytest.approx(max(fine), rel=1e-12)
+    assert demo_plan.solo_durations == pytest.approx(fine, rel=1e-12)
 
 
 def test_compatible_solo_motions_are_the_answer():

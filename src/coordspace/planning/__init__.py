@@ -3,7 +3,7 @@
 from coordspace.planning.baselines import diagram_path, least_delay
 from coordspace.planning.motion import MotionCurve, exact_trajectory
 from coordspace.planning.planner import PlanCandidate, PlanResult, plan
-from coordspace.planning.solo import SoloCurve, SoloMotion, solo_motions
+from coordspace.planning.solo import SoloCurve, SoloMotion, solo_durations, solo_motions
 
 __all__ = [
     "MotionCurve",
@@ -15,5 +15,6 @@ __all__ = [
     "exact_trajectory",
     "least_delay",
     "plan",
+    "solo_durations",
     "solo_motions",
 ]

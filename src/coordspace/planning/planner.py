@@ -23,7 +23,7 @@ from coordspace.exceptions import CoordspaceError
 from coordspace.planning.baselines import diagram_path, least_delay, smooth_monotone
 from coordspace.planning.motion import MotionCurve, exact_trajectory
 from coordspace.planning.refine import refine_curve
-from coordspace.planning.solo import solo_motions
+from coordspace.planning.solo import solo_durations, solo_motions
 from coordspace.scenario import Scenario
 from coordspace.timing import CoordinationCurve, Trajectory, time_scale
 
@@ -127,7 +127,7 @@ def plan(
     scenario: Scenario,
     resolution: int = 150,
     gridpoints: int = 1000,
-    refine_evaluations: int = 60,
+    refine_evaluations: int = 30,
     progress: Callable[[float, str], None] | None = None,
 ) -> PlanResult:
     """The minimum-makespan certified collision-free coordination of the scenario's robots.
@@ -152,10 +152,10 @@ def plan(
     d0 = space.safety_margin
     report(0.15, "solo optima")
     solos = solo_motions(scenario, gridpoints)
-    # the bound from a grid 8 times finer: the discretised optimum approaches T* from above,
+    # the bound from a grid 4 times finer: the discretised optimum approaches T* from above,
     # so the finer one is the tighter (and safer) lower bound
-    fine = solo_motions(scenario, 8 * gridpoints)
-    t_lb = max(s.duration for s in fine)
+    fine = solo_durations(scenario, 4 * gridpoints)
+    t_lb = max(fine)
 
     def along(method: str, curve: CoordinationCurve, note: str = "") -> PlanCandidate:
         cl = clearance_along(space, curve)
@@ -224,5 +224,4 @@ def plan(
     best = PlanCandidate("planner", best.makespan, best.clearance, total, best.curve,
                          best.trajectory, best.note)
     report(1.0, "done")
-    return PlanResult(best, tuple(baselines), t_lb, (fine[0].duration, fine[1].duration),
-                      cmap, total)
+    return PlanResult(best, tuple(baselines), t_lb, fine, cmap, total)

@@ -15,7 +15,7 @@ from coordspace.scenario import Scenario
 from coordspace.timing import Trajectory, time_scale
 from coordspace.timing.curve import CurveSample
 
-__all__ = ["SoloCurve", "SoloMotion", "solo_motions"]
+__all__ = ["SoloCurve", "SoloMotion", "solo_durations", "solo_motions"]
 
 
 @dataclass(frozen=True)
@@ -88,4 +88,15 @@ def solo_motions(scenario: Scenario, gridpoints: int = 1000) -> tuple[SoloMotion
     from above as the grid is refined.
     """
     return tuple(SoloMotion(r, time_scale(scenario, SoloCurve(r), gridpoints=gridpoints))
+                 for r in (0, 1))  # type: ignore[return-value]
+
+
+def solo_durations(scenario: Scenario, gridpoints: int = 4000) -> tuple[float, float]:
+    """T1*, T2* [s] from the discretised optimum at ``gridpoints`` knots (durations only).
+
+    The discretised optimum approaches T_r* from above as the grid is refined, so a fine
+    grid gives the tighter lower bound.
+    """
+    return tuple(time_scale(scenario, SoloCurve(r), gridpoints=gridpoints,
+                            continuous=False).duration
                  for r in (0, 1))  # type: ignore[return-value]
