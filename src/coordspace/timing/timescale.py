@@ -187,4 +187,37 @@ def time_scale(
         from coordspace.timing.dynamic_programming import solve_dynamic_programming
 
         solution = solve_dynamic_programming(system, x_start=x0, x_end=x1, **options)
-    return Trajectory.from_solution(system, solution)
+    trajectory = Trajectory.from_solution(system, solution)
+    if method != "reachability" and continuous:
+        trajectory = _stretched_until_audited(system, trajectory)
+    return trajectory
+
+
+def _stretched_until_audited(system, trajectory: Trajectory, tolerance: float = 1e-9):
+    """The trajectory slowed down uniformly, by the least factor found, until it audits.
+
+    The stages of these methods hold constant σ̈, which follows the exact bang-bang σ̈
+    only to first order in the step: a limit met at the knots can be exceeded slightly
+    between them. Slowing down by k (σ̇ → σ̇/k, σ̈ → σ̈/k²) shrinks the inertial torques by
+    k² and raises torque–speed bounds, so a small k restores every limit; it is found by
+    bisection (to 1e-6) and recorded in ``solution.info["time_stretch"]``.
+    """
+    if trajectory.audit(tolerance=tolerance).passed:
+        trajectory.solution.info["time_stretch"] = 1.0
+        return trajectory
+    sol = trajectory.solution
+
+    def stretched(k: float) -> Trajectory:
+        info = {**sol.info, "time_stretch": k, "duration_unstretched": sol.duration}
+        return Trajectory.from_solution(system, dataclasses.replace(
+            sol, x=sol.x / k**2, u=sol.u / k**2, info=info))
+
+    lo, hi = 1.0, 1.01
+    while not stretched(hi).audit(tolerance=tolerance).passed:
+        lo, hi = hi, 1.0 + 2 * (hi - 1.0)
+        if hi > 1.5:
+            return trajectory  # cannot be mended by slowing down (e.g. gravity-bound)
+    while hi - lo > 1e-6:
+        mid = (lo + hi) / 2
+        lo, hi = (lo, mid) if stretched(mid).audit(tolerance=tolerance).passed else (mid, hi)
+    return stretched(hi)
