@@ -292,6 +292,24 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_animate(args: argparse.Namespace) -> int:
+    from coordspace.viz.animation import animate_plan_folder, save_animation
+
+    directory = Path(args.directory)
+    target = Path(args.output) if args.output else directory / "animation.gif"
+    save_animation(animate_plan_folder(directory, fps=args.fps), target, dpi=args.dpi)
+    print(f"wrote {target}")
+    return 0
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from coordspace.viz.report import build_report
+
+    path = build_report(args.scenario, Path(args.output), progress=_ProgressBar("report"))
+    print(f"wrote {path}")
+    return 0
+
+
 def _cmd_demo(args: argparse.Namespace) -> int:
     import matplotlib
 
@@ -352,6 +370,14 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     written = [_write_comparison(out / "comparison.csv", planned)]
     written += _write_plan_outputs(*result, out, 1000.0)
     print("wrote " + ", ".join(str(p) for p in written))
+
+    from coordspace.viz.animation import animate_plan_folder, save_animation
+    from coordspace.viz.report import build_report
+
+    save_animation(animate_plan_folder(out), out / "animation.gif")
+    report = build_report(source, out, progress=_ProgressBar("report"))
+    print(f"wrote {out / 'animation.gif'}")
+    print(f"the report is at {report.resolve()}")
     return 0
 
 
@@ -402,6 +428,17 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--rate", type=_rate, default=1000.0,
                       help="export sample rate [Hz] (default 1000)")
     plan.set_defaults(func=_cmd_plan)
+    anim = sub.add_parser("animate", help="animate a plan folder (scenario.yaml + trajectory.csv)")
+    anim.add_argument("directory", help="plan folder written by 'coordspace plan'")
+    anim.add_argument("-o", "--output",
+                      help="output file, .gif or .mp4 (default: DIR/animation.gif)")
+    anim.add_argument("--fps", type=_rate, default=30.0, help="frames per second (default 30)")
+    anim.add_argument("--dpi", type=_rate, default=80.0, help="resolution (default 80)")
+    anim.set_defaults(func=_cmd_animate)
+    report = sub.add_parser("report", help="one self-contained HTML report of a scenario")
+    report.add_argument("scenario", help="scenario file (YAML)")
+    report.add_argument("-o", "--output", default="coordspace-report", help="output folder")
+    report.set_defaults(func=_cmd_report)
     verify = sub.add_parser("verify", help="re-check an exported plan against its scenario")
     verify.add_argument("directory", help="a plan folder written by 'coordspace plan'")
     verify.set_defaults(func=_cmd_verify)

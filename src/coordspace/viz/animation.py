@@ -1,0 +1,530 @@
+"""Animation of a trajectory pair: both arms as capsules, the clearance, the point in CS.
+
+Making an animation is separate from saving it: :func:`animate` returns a matplotlib
+``FuncAnimation``; :func:`save_animation` writes it by suffix (Pillow for ``.gif``, FFmpeg for
+``.mp4`` when present), whole or not at all. matplotlib is imported inside each function.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from coordspace.exceptions import CoordspaceError, ModelError
+from coordspace.geometry.pairs import capsule_distance_pairs
+from coordspace.geometry.segments import segment_closest_2d
+from coordspace.scenario import Scenario
+from coordspace.viz.workspace import ROBOT_COLORS, capsule_outline
+
+__all__ = [
+    "MAX_FRAMES",
+    "AnimationFrames",
+    "AnimationScene",
+    "WriterUnavailableError",
+    "animate",
+    "animate_plan_folder",
+    "animation_frames",
+    "frame_indices",
+    "save_animation",
+]
+
+MAX_FRAMES = 120
+"""Default largest number of frames: the trajectory is subsampled to at most this many."""
+
+FIGSIZE = (6.0, 3.5)
+"""Default figure size [in] with the CS map beside the workspace (about 480 × 280 px at 80 dpi)."""
+
+
+class WriterUnavailableError(CoordspaceError, RuntimeError):
+    """The movie writer a file's suffix needs is not installed.
+
+    Attributes:
+        writer: The writer, e.g. ``"ffmpeg"``.
+        path: The file that was to be written.
+    """
+
+    def __init__(self, writer: str, path: str | Path):
+        self.writer = writer
+        self.path = str(path)
+        super().__init__(f"{self.path}: writing {Path(path).suffix} needs {writer}, which is not "
+                         f"installed: install {writer} or save as .gif (Pillow)")
+
+
+def frame_indices(n_samples: int, max_frames: int = MAX_FRAMES) -> np.ndarray:
+    """Rows of an N-row sample shown as frames: at most ``max_frames``, first and last included.
+
+    Args:
+        n_samples: Rows of the sample, ≥ 1.
+        max_frames: Largest number of frames, ≥ 2.
+
+    Returns:
+        Increasing row indices, shape (F,), F = min(n_samples, max_frames).
+    """
+    if n_samples < 1:
+        raise ModelError("sample", f"{n_samples} instants", "must hold at least one instant")
+    if isinstance(max_frames, bool) or not isinstance(max_frames, (int, np.integer)) \
+            or max_frames < 2:
+        raise ModelError("max_frames", max_frames, "must be an integer ≥ 2")
+    if n_samples <= max_frames:
+        return np.arange(n_samples)
+    return np.unique(np.round(np.linspace(0, n_samples - 1, max_frames)).astype(int))
+
+
+@dataclass(frozen=True)
+class AnimationFrames:
+    """What each frame shows, computed once.
+
+    Attributes:
+        index: Row of the sample shown at each frame, shape (F,).
+        t: Time [s], shape (F,).
+        s: Path parameters (s1, s2) at each frame, shape (F, 2).
+        points: Joint points of robot 1 and robot 2 [m], shapes (F, n1 + 1, 2), (F, n2 + 1, 2).
+        end_effectors: Both end effectors at every row of the sample [m], shape (2, N, 2).
+        clearance: Minimum capsule distance at each frame [m], shape (F,); negative:
+            penetration depth.
+        links: Closest link of robot 1 and of robot 2 at each frame (0-based), shape (F, 2).
+        closest: The closest points of the two links' axes at each frame [m], shape (F, 2, 2).
+        duration: Duration of the motion [s].
+    """
+
+    index: np.ndarray
+    t: np.ndarray
+    s: np.ndarray
+    points: tuple[np.ndarray, np.ndarray]
+    end_effectors: np.ndarray
+    clearance: np.ndarray
+    links: np.ndarray
+    closest: np.ndarray
+    duration: float
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+
+def animation_frames(scenario: Scenario, sample, max_frames: int = MAX_FRAMES) -> AnimationFrames:
+    """The frames of ``sample``: forward kinematics, clearance and closest links at each.
+
+    Args:
+        scenario: The scenario (its arms draw the motion).
+        sample: Both robots at N instants: ``t`` (N,), ``robots[r].q`` (N, n_r) [rad] and
+            ``robots[r].s`` (N,), e.g. a :class:`~coordspace.timing.TrajectorySample`.
+        max_frames: Largest number of frames.
+    """
+    t = np.asarray(sample.t, dtype=float)
+    idx = frame_indices(len(t), max_frames)
+    arms = scenario.arms
+    full = [arm.forward_kinematics(np.asarray(robot.q, dtype=float))
+            for arm, robot in zip(arms, sample.robots, strict=True)]
+    points = tuple(np.ascontiguousarray(p[idx]) for p in full)
+    radii = tuple(np.ascontiguousarray(arm.radii, dtype=float) for arm in arms)
+    res = capsule_distance_pairs(points[0], radii[0], points[1], radii[1])
+    n2 = arms[1].n_joints
+    links = np.column_stack((res.pair // n2, res.pair % n2))
+    closest = np.empty((len(idx), 2, 2))
+    for k, (i, j) in enumerate(links):
+        p1, q1 = points[0][k, i], points[0][k, i + 1]
+        p2, q2 = points[1][k, j], points[1][k, j + 1]
+        c = segment_closest_2d(p1, q1, p2, q2)
+        closest[k] = (p1 + c.s * (q1 - p1), p2 + c.t * (q2 - p2))
+    s = np.column_stack([np.asarray(robot.s, dtype=float)[idx] for robot in sample.robots])
+    ends = np.stack([p[:, -1, :] for p in full])
+    return AnimationFrames(idx, t[idx], s, points, ends, res.distance, links, closest,
+                           float(t[-1] - t[0]))
+
+
+def _readout(frames: AnimationFrames, k: int, margin: float) -> str:
+    d = float(frames.clearance[k])
+    i, j = frames.links[k]
+    state = "COLLISION" if d <= 0 else "below margin" if d <= margin else "clear"
+    return (f"clearance {d * 1000:.2f} mm ({state})\n"
+            f"link {i + 1} of robot 1 – link {j + 1} of robot 2")
+
+
+class AnimationScene:
+    """The artists of an animation and the function that moves them to frame k.
+
+    Built by :func:`animate`; ``FuncAnimation`` calls :meth:`draw` for every frame.
+
+    Attributes:
+        figure: The matplotlib figure.
+        frames: What each frame shows.
+        fps: Frames per second of the playback.
+        capsules: Per robot, the capsule polygons of its links with a radius > 0.
+        skeletons: Per robot, the line through its joint points.
+        traces: Per robot, the end effector's trace so far.
+        clearance_text: The clearance readout.
+        closest_line: The segment between the closest points of the closest links' axes.
+        time_text: The time readout.
+        cs_point: The point (s1(t), s2(t)) in the CS map, or None without a map.
+        cs_trace: The (s1, s2) travelled so far, or None without a map.
+    """
+
+    def __init__(self, figure, frames: AnimationFrames, fps: float, scenario: Scenario,
+                 artists: dict):
+        self.figure = figure
+        self.frames = frames
+        self.fps = float(fps)
+        self.radii = tuple(np.asarray(arm.radii, dtype=float) for arm in scenario.arms)
+        self.safety_margin = float(scenario.safety_margin)
+        self.capsules = artists["capsules"]
+        self.skeletons = artists["skeletons"]
+        self.traces = artists["traces"]
+        self.clearance_text = artists["clearance_text"]
+        self.closest_line = artists["closest_line"]
+        self.time_text = artists["time_text"]
+        self.cs_point = artists.get("cs_point")
+        self.cs_trace = artists.get("cs_trace")
+
+    @property
+    def moving_artists(self) -> list:
+        """Every artist that :meth:`draw` changes, in drawing order."""
+        out = [p for polygons in self.capsules for p in polygons]
+        out += [*self.skeletons, *self.traces, self.closest_line, self.clearance_text,
+                self.time_text]
+        if self.cs_point is not None:
+            out += [self.cs_trace, self.cs_point]
+        return out
+
+    def render(self, dpi: float = 80) -> Iterator[np.ndarray]:
+        """Every frame as an RGBA image, shape (H, W, 4), uint8.
+
+        The still parts are drawn once; each frame restores them and draws the moving
+        artists only (blitting), about ten times faster than redrawing the figure.
+        """
+        fig, canvas = self.figure, self.figure.canvas
+        old_dpi, moving = fig.dpi, self.moving_artists
+        fig.set_dpi(dpi)
+        try:
+            for a in moving:
+                a.set_animated(True)
+            canvas.draw()
+            background = canvas.copy_from_bbox(fig.bbox)
+            for k in range(len(self.frames)):
+                canvas.restore_region(background)
+                self.draw(k)
+                for a in moving:
+                    fig.draw_artist(a)
+                yield np.asarray(canvas.buffer_rgba()).copy()
+        finally:
+            for a in moving:
+                a.set_animated(False)
+            fig.set_dpi(old_dpi)
+
+    @property
+    def slowdown(self) -> float:
+        """Playback time per unit of motion time (> 1: slow motion)."""
+        playback = len(self.frames) / self.fps
+        return playback / self.frames.duration if self.frames.duration > 0 else 1.0
+
+    def draw(self, k: int) -> list:
+        """Move every artist to frame ``k``; returns the artists changed."""
+        f = self.frames
+        changed = []
+        for r in range(2):
+            pts = f.points[r][k]
+            links = [j for j, radius in enumerate(self.radii[r]) if radius > 0]
+            for polygon, j in zip(self.capsules[r], links, strict=True):
+                polygon.set_xy(capsule_outline(pts[j], pts[j + 1], self.radii[r][j]))
+                changed.append(polygon)
+            self.skeletons[r].set_data(pts[:, 0], pts[:, 1])
+            trace = f.end_effectors[r][: f.index[k] + 1]
+            self.traces[r].set_data(trace[:, 0], trace[:, 1])
+            changed += [self.skeletons[r], self.traces[r]]
+        d = float(f.clearance[k])
+        color = "tab:red" if d <= self.safety_margin else "black"
+        self.clearance_text.set_text(_readout(f, k, self.safety_margin))
+        self.clearance_text.set_color(color)
+        self.closest_line.set_data(f.closest[k, :, 0], f.closest[k, :, 1])
+        self.closest_line.set_color(color)
+        speed = self.slowdown
+        pace = (f"{speed:.1f}× slower" if speed > 1.05 else f"{1 / speed:.1f}× faster"
+                if speed < 0.95 else "real time")
+        self.time_text.set_text(f"t = {f.t[k]:.3f} s of {f.duration:.3f} s ({pace})")
+        changed += [self.clearance_text, self.closest_line, self.time_text]
+        if self.cs_point is not None:
+            self.cs_point.set_data([f.s[k, 0]], [f.s[k, 1]])
+            self.cs_trace.set_data(f.s[: k + 1, 0], f.s[: k + 1, 1])
+            changed += [self.cs_point, self.cs_trace]
+        return changed
+
+
+def _workspace_axes(ax, scenario: Scenario, frames: AnimationFrames) -> dict:
+    from matplotlib.patches import Polygon
+
+    s = np.linspace(0.0, 1.0, 200)
+    artists: dict = {"capsules": [], "skeletons": [], "traces": []}
+    for r, task in enumerate(scenario.robots):
+        color = ROBOT_COLORS[r]
+        path = task.path.position(s)
+        ax.plot(path[:, 0], path[:, 1], ":", color=color, lw=0.8)
+        ax.plot(*np.asarray(task.arm.base, dtype=float), "s", color=color, ms=5)
+        polygons = []
+        for radius in task.arm.radii:
+            if radius > 0:
+                polygons.append(ax.add_patch(Polygon(np.zeros((3, 2)), closed=True,
+                                                     color=color, alpha=0.35, lw=0)))
+        artists["capsules"].append(polygons)
+        (skeleton,) = ax.plot([], [], "-o", color=color, lw=1.4, ms=2.5,
+                              label=f"robot {r + 1} ({task.name})")
+        (trace,) = ax.plot([], [], "-", color=color, lw=1.0, alpha=0.9)
+        artists["skeletons"].append(skeleton)
+        artists["traces"].append(trace)
+    (artists["closest_line"],) = ax.plot([], [], "-", lw=0.8, color="black")
+    artists["clearance_text"] = ax.text(0.02, 0.02, "", transform=ax.transAxes, fontsize=6.5,
+                                        va="bottom", ha="left", family="monospace")
+    artists["time_text"] = ax.text(0.02, 0.98, "", transform=ax.transAxes, fontsize=6.5,
+                                   va="top", ha="left")
+    every = np.concatenate([p.reshape(-1, 2) for p in frames.points]
+                           + [np.asarray([t.arm.base for t in scenario.robots], dtype=float)])
+    pad = 0.05 + max(float(np.max(a.radii, initial=0.0)) for a in scenario.arms)
+    lo, hi = every.min(axis=0) - pad, every.max(axis=0) + pad
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1] - 0.12 * (hi[1] - lo[1]), hi[1] + 0.08 * (hi[1] - lo[1]))
+    ax.set_aspect("equal")
+    ax.tick_params(labelsize=5.5)
+    ax.set_xlabel("x [m]", fontsize=6)
+    ax.set_ylabel("y [m]", fontsize=6)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper right", fontsize=5, framealpha=0.7)
+    return artists
+
+
+def _cspace_axes(ax, distance_map, curves) -> dict:
+    from coordspace.viz.cspace import plot_cspace
+
+    plot_cspace(distance_map, ax=ax, curves=curves, show_distance=False)
+    ax.set_title(ax.get_title(), fontsize=6.5)
+    ax.tick_params(labelsize=5.5)
+    ax.set_xlabel(ax.get_xlabel(), fontsize=6)
+    ax.set_ylabel(ax.get_ylabel(), fontsize=6)
+    legend = ax.get_legend()
+    if legend is not None:
+        for text in legend.get_texts():
+            text.set_fontsize(4.5)
+    (trace,) = ax.plot([], [], "-", color="black", lw=1.0)
+    (point,) = ax.plot([], [], "o", color="black", mec="white", ms=5, zorder=5)
+    return {"cs_point": point, "cs_trace": trace}
+
+
+def animate(
+    scenario: Scenario,
+    sample,
+    distance_map=None,
+    curves: Mapping | None = None,
+    fps: float = 30,
+    max_frames: int = MAX_FRAMES,
+    figsize: tuple[float, float] | None = None,
+):
+    """Both arms moving over their paths, with the clearance and, beside, the CS map.
+
+    Left: both arms as capsules at each instant, their paths (dotted), the end effectors'
+    traces, the minimum capsule distance (the readout, and the segment between the closest
+    points of the closest links' axes; red at or below the safety margin). Right (with a
+    distance map): :func:`~coordspace.viz.cspace.plot_cspace` with ``curves`` and the point
+    (s1(t), s2(t)) moving along the travelled curve.
+
+    The figure is a plain :class:`matplotlib.figure.Figure` with an Agg canvas (no pyplot, no
+    window). The returned animation carries ``scene``, an :class:`AnimationScene` (the
+    artists, the frames, ``scene.draw(k)``).
+
+    Args:
+        scenario: The scenario.
+        sample: Both robots at N instants (``t``, ``robots[r].q``, ``robots[r].s``), e.g.
+            ``trajectory.sample(rate_hz)``; subsampled to at most ``max_frames`` frames.
+        distance_map: A :class:`~coordspace.cspace.DistanceMap` to draw beside, or None.
+        curves: Label → curve (σ ↦ (s1, s2), or (K, 2) points) drawn on the CS map.
+        fps: Frames per second of the playback.
+        max_frames: Largest number of frames.
+        figsize: Figure size [in]; default 6 × 3.5 with a map, 3.5 × 3.5 without.
+
+    Returns:
+        A ``matplotlib.animation.FuncAnimation`` (save it with :func:`save_animation`).
+    """
+    import matplotlib
+
+    if not (np.isfinite(fps) and fps > 0):
+        raise ModelError("fps", fps, "must be > 0 [1/s]")
+    frames = animation_frames(scenario, sample, max_frames)
+    with matplotlib.rc_context({"text.parse_math": False}):  # a "$" in a name stays a "$"
+        return _animation(scenario, frames, distance_map, curves, fps, figsize)
+
+
+def _animation(scenario, frames, distance_map, curves, fps, figsize):
+    from matplotlib.animation import FuncAnimation
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    with_map = distance_map is not None
+    fig = Figure(figsize=figsize or (FIGSIZE if with_map else (FIGSIZE[1], FIGSIZE[1])))
+    FigureCanvasAgg(fig)
+    if with_map:
+        ax_ws, ax_cs = fig.subplots(1, 2, gridspec_kw={"width_ratios": (1.15, 1.0)})
+    else:
+        ax_ws, ax_cs = fig.subplots(), None
+    artists = _workspace_axes(ax_ws, scenario, frames)
+    ax_ws.set_title(scenario.name, fontsize=6.5)
+    if with_map:
+        artists.update(_cspace_axes(ax_cs, distance_map, curves))
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.1, top=0.93, wspace=0.25)
+    scene = AnimationScene(fig, frames, fps, scenario, artists)
+    scene.draw(0)
+    anim = FuncAnimation(fig, scene.draw, frames=len(frames), interval=1000.0 / fps,
+                         blit=False, repeat=True)
+    anim.scene = scene
+    return anim
+
+
+@dataclass(frozen=True)
+class _PlanRobot:
+    name: str
+    s: np.ndarray
+    q: np.ndarray
+
+
+@dataclass(frozen=True)
+class _PlanSample:
+    t: np.ndarray
+    robots: tuple[_PlanRobot, _PlanRobot]
+
+
+def _sample_from_csv(path: Path, scenario: Scenario) -> _PlanSample:
+    """Read a ``trajectory.csv`` of ``coordspace plan``: t, and s and q of each robot."""
+    from coordspace.io.exports import csv_header
+
+    n = tuple(arm.n_joints for arm in scenario.arms)
+    expected = csv_header(n)
+    with open(path, encoding="utf-8") as fh:
+        header = fh.readline().strip().split(",")
+    if header != expected:
+        raise ModelError(str(path), ",".join(header[:6]) + ("…" if len(header) > 6 else ""),
+                         f"must start with the header {','.join(expected[:6])}… of "
+                         f"{len(expected)} columns, as written by 'coordspace plan'")
+    try:
+        table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    except ValueError as exc:
+        raise ModelError(str(path), str(exc), "must hold rows of numbers") from None
+    if len(table) < 1 or table.shape[1] != len(expected) or not np.all(np.isfinite(table)):
+        raise ModelError(str(path), f"{len(table)} rows",
+                         f"must hold rows of {len(expected)} finite numbers")
+    col = {name: k for k, name in enumerate(expected)}
+    robots = tuple(
+        _PlanRobot(task.name, table[:, col[f"s{r}"]],
+                   table[:, [col[f"r{r}_q{j}"] for j in range(1, n[r - 1] + 1)]])
+        for r, task in enumerate(scenario.robots, start=1))
+    return _PlanSample(table[:, 0], robots)
+
+
+def animate_plan_folder(
+    directory: str | Path,
+    fps: float = 30,
+    max_frames: int = MAX_FRAMES,
+    resolution: int = 200,
+):
+    """The animation of a plan folder written by ``coordspace plan``.
+
+    Reads ``scenario.yaml`` and ``trajectory.csv``, maps the coordination space at
+    ``resolution`` points per axis and draws the planned (s1, s2) on it.
+
+    Args:
+        directory: The plan folder.
+        fps: Frames per second of the playback.
+        max_frames: Largest number of frames.
+        resolution: Grid points per axis of the distance map.
+
+    Raises:
+        FileNotFoundError: A file is missing.
+        ModelError: ``trajectory.csv`` does not have the columns of ``coordspace plan``.
+    """
+    from coordspace.cspace import CoordinationSpace
+    from coordspace.io import load_scenario
+
+    directory = Path(directory)
+    for name in ("scenario.yaml", "trajectory.csv"):
+        if not (directory / name).is_file():
+            raise FileNotFoundError(2, f"no {name} in the plan folder (written by 'coordspace "
+                                       "plan')", str(directory / name))
+    scenario = load_scenario(directory / "scenario.yaml")
+    sample = _sample_from_csv(directory / "trajectory.csv", scenario)
+    dmap = CoordinationSpace(scenario).distance_map(resolution)
+    planned = np.column_stack([robot.s for robot in sample.robots])
+    return animate(scenario, sample, distance_map=dmap, curves={"planned curve": planned},
+                   fps=fps, max_frames=max_frames)
+
+
+def _pillow_writer(fps: float):
+    """matplotlib's Pillow writer, fed frames already rendered, on one shared palette."""
+    from matplotlib.animation import PillowWriter
+    from PIL import Image
+
+    class _Writer(PillowWriter):
+        palette = None
+
+        def add_frame(self, rgba: np.ndarray) -> None:
+            image = Image.fromarray(np.ascontiguousarray(rgba[..., :3]), "RGB")
+            if self.palette is None:  # one palette for every frame keeps the deltas small
+                self.palette = image.quantize(255, method=Image.Quantize.MEDIANCUT)
+            self._frames.append(image.quantize(palette=self.palette, dither=Image.Dither.NONE))
+
+    return _Writer(fps=fps)
+
+
+def _ffmpeg_writer(fps: float):
+    """matplotlib's FFmpeg writer (H.264, yuv420p), fed frames already rendered."""
+    from matplotlib.animation import FFMpegWriter
+
+    class _Writer(FFMpegWriter):
+        def add_frame(self, rgba: np.ndarray) -> None:
+            self._proc.stdin.write(np.ascontiguousarray(rgba).tobytes())
+
+    return _Writer(fps=fps, codec="h264",
+                   extra_args=["-pix_fmt", "yuv420p", "-vf", "scale=trunc(iw/2)*2:trunc(ih/2)*2"])
+
+
+def save_animation(anim, path: str | Path, dpi: float = 80, fps: float | None = None) -> Path:
+    """Write an animation by suffix, whole or not at all (temporary file, then rename).
+
+    ``.gif`` goes through matplotlib's Pillow writer (always available), ``.mp4`` through
+    its FFmpeg writer when ``matplotlib.animation.writers.is_available("ffmpeg")``. An
+    animation from :func:`animate` is rendered once in the background and then only its
+    moving artists per frame (:meth:`AnimationScene.render`); any other ``FuncAnimation``
+    goes through ``anim.save``.
+
+    Args:
+        anim: A ``FuncAnimation`` (from :func:`animate`).
+        path: Target file, ending in ``.gif`` or ``.mp4``.
+        dpi: Resolution [dots per inch]; 80 gives about 480 × 280 px for the default figure.
+        fps: Frames per second; default the animation's.
+
+    Raises:
+        ModelError: The suffix is neither ``.gif`` nor ``.mp4``.
+        WriterUnavailableError: ``.mp4`` without FFmpeg.
+    """
+    from matplotlib.animation import writers
+
+    from coordspace.io.atomic import atomic_path
+
+    path = Path(path)
+    scene = getattr(anim, "scene", None)
+    rate = fps if fps is not None else (scene.fps if scene is not None else 30.0)
+    if not (np.isfinite(rate) and rate > 0):
+        raise ModelError("fps", rate, "must be > 0 [1/s]")
+    suffix = path.suffix.lower()
+    if suffix == ".gif":
+        writer = _pillow_writer(rate)
+    elif suffix == ".mp4":
+        if not writers.is_available("ffmpeg"):
+            raise WriterUnavailableError("ffmpeg", path)
+        writer = _ffmpeg_writer(rate)
+    else:
+        raise ModelError("path", str(path), "must end in .gif (Pillow) or .mp4 (FFmpeg)")
+    with atomic_path(path) as tmp:
+        if scene is None:
+            anim.save(tmp, writer=writer, dpi=dpi)
+        else:
+            with writer.saving(scene.figure, tmp, dpi):
+                for rgba in scene.render(dpi):
+                    writer.add_frame(rgba)
+    return path
