@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 from coordspace import CartesianPath, Link, PlanarArm, RobotTask, Scenario
-from coordspace.cspace import CoordinationSpace
+from coordspace.cspace import CoordinationSpace, map_coordination_space
 from coordspace.exceptions import CoordspaceError, EndpointCollisionError, NoCoordinationError
 from coordspace.planning import plan
 
@@ -72,13 +72,18 @@ def _scenario(rng, kind: str):
                           safety_margin=float(rng.choice([0.0, 0.005, 0.01])))
             sc.joint_paths  # noqa: B018 - reachable, clear of singularities and limits
             CoordinationSpace(sc).check_endpoints()  # start and goal clear of each other
+            if kind == "crossing":  # deadlocks come from the "swap" kind only
+                cmap = map_coordination_space(sc, resolution=80)
+                if not cmap.monotone.exists:
+                    continue
             return sc
         except CoordspaceError:
             continue
 
 
 def scenarios(count: int, seed: int):
-    """``count`` scenarios: ~10% apart (compatible), ~6% swaps (deadlock), the rest crossing."""
+    """``count`` scenarios: ~10% apart (compatible), ~6% swaps (deadlock), the rest crossing
+    paths that admit a monotone free curve at a coarse resolution."""
     rng = np.random.default_rng(seed)
     kinds = ["apart"] * max(3, count // 10) + ["swap"] * max(2, count // 16)
     kinds += ["crossing"] * (count - len(kinds))
