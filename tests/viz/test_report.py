@@ -57,10 +57,11 @@ def test_one_self_contained_file_with_every_section(built):
     text = path.read_text(encoding="utf-8")
     for anchor in SECTIONS:
         assert f'<section id="{anchor}">' in text
-    for fragment in ("scenario: two-scara-crossing", "straight line s2 = s1 (baseline)",
-                     "collides", "makespan [s]", "gap to the lower bound",
+    for fragment in ("scenario: two-scara-crossing", "straight s2 = s1", "delay (robot 1 first)",
+                     "coordination diagram", "collides", "makespan [s]", "gap to the lower bound",
                      "certified minimum clearance [mm]", "planning time [s]",
                      "audit passed", "the chosen curve is certified collision-free",
+                     "independent verification of the 1000 Hz export", "open-loop drift",
                      "a torque saturated", "Content-Security-Policy"):
         assert fragment in text, fragment
     assert "<script" not in text.lower() and "<link" not in text.lower()

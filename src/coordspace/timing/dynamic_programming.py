@@ -1,0 +1,303 @@
+r"""Minimum-time scaling by dynamic programming over a (σ, σ̇) grid: the paper's method.
+
+Lee & Bien (Section 4) find the minimum-time trajectory pair along the coordination curve
+by dynamic programming ("dynamic time scaling", Shin & McKay). Here the knots
+:math:`\sigma_0 < \dots < \sigma_N` carry σ̇ levels from 0 up to the maximum-velocity curve
+at each knot, :math:`\dot\sigma_{ij} = \dot\sigma_{max,i}\, j / (M - 1)`. A transition from
+level a at knot i to level b at knot i + 1 has constant σ̈ (x = σ̇² linear in σ),
+
+.. math::
+
+    \ddot\sigma = \frac{\dot\sigma_b^2 - \dot\sigma_a^2}{2 \Delta\sigma}, \qquad
+    \Delta t = \frac{2 \Delta\sigma}{\dot\sigma_a + \dot\sigma_b},
+
+and is admissible when every limit holds at both ends with that σ̈: torques with viscous and
+Coulomb friction and the torque–speed lines at the ends' own speeds, joint accelerations,
+joint velocities and path speeds. The minimum total time is found backward over the knots in
+O(N M²) (a numba kernel; only levels reachable with the admissible σ̈ are tried).
+
+The method is a reference, not the fast path. Its error is first order in both spacings:
+the limits hold at the knots only, with one σ̈ per stage (as in TOPP-RA, ≈ 1.1% at 100
+stages on the demo, ∝ Δσ), and σ̇ is quantised, so that the smallest change of σ̈ over a
+stage is ≈ σ̇ Δσ̇ / Δσ (∝ Δσ̇ / Δσ: it grows with the number of knots). n_velocity should
+therefore be several times n_sigma. On the demo (s2 = s1²), against the exact integration:
++7.6% at 100 × 100, +7.1% at 200 × 200 (the defaults), +6.2% at 400 × 400, +1.9% at
+100 × 800, +1.3% at 200 × 1600, +1.1% at 400 × 3200. At the knots the admissible σ̈ are
+computed here with numpy, independently of the integration method's kernels; each stage
+uses the coefficients of its own piece of the curve at both ends, so σ̈ may jump at
+breakpoints.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numba as nb
+import numpy as np
+
+from coordspace.exceptions import ModelError
+from coordspace.timing.constraints import velocity_bound
+from coordspace.timing.solution import InfeasibleError, PhaseSolution
+
+__all__ = ["solve_dynamic_programming"]
+
+_TOLERANCE = 1e-9  # relative slack on every bound
+
+
+def _knots(curve, n_sigma: int) -> np.ndarray:
+    extra = [np.asarray(getattr(curve, name, ()), dtype=float)
+             for name in ("breakpoints", "corners")]
+    return np.unique(np.clip(np.concatenate([np.linspace(0.0, 1.0, n_sigma + 1), *extra]),
+                             0.0, 1.0))
+
+
+def _accel_bounds(sample, limits, y: np.ndarray):
+    """α, β [1/s²] at σ̇ = y for every knot of ``sample``; y of shape (N, M).
+
+    Returns:
+        alpha, beta of shape (N, M) (α = +inf, β = −inf where no σ̈ is admissible), the rows
+        binding them, the first failing row with A = 0 (−1 where none) and where no σ̈ is
+        admissible, each of shape (N, M).
+    """
+    x = y * y
+    a, b, c, v, dq = (arr[:, None, :] for arr in (sample.a, sample.b, sample.c, sample.v,
+                                                  sample.dq))
+    scale = np.clip(1.0 - np.abs(dq) * y[..., None] / limits.no_load_speed, 0.0, None)
+    rows_a = [np.broadcast_to(a, scale.shape)]
+    rows_b = [b * x[..., None] + c + v * y[..., None]]
+    lower = [limits.torque_lower * scale]
+    upper = [limits.torque_upper * scale]
+    if limits.has_acceleration:
+        rows_a.append(np.broadcast_to(dq, scale.shape))
+        rows_b.append(sample.ddq[:, None, :] * x[..., None])
+        lower.append(np.broadcast_to(limits.acceleration_lower, scale.shape))
+        upper.append(np.broadcast_to(limits.acceleration_upper, scale.shape))
+    A, B = np.concatenate(rows_a, axis=2), np.concatenate(rows_b, axis=2)
+    L, H = np.concatenate(lower, axis=2), np.concatenate(upper, axis=2)
+    eps = 1e-12 * np.maximum(np.abs(A).max(axis=(0, 1)), 1e-300)
+    active = np.abs(A) > eps
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lo = np.where(A > 0, (L - B) / A, (H - B) / A)
+        hi = np.where(A > 0, (H - B) / A, (L - B) / A)
+    lo = np.where(active, lo, -np.inf)
+    hi = np.where(active, hi, np.inf)
+    slack = _TOLERANCE * (1.0 + np.maximum(np.abs(L), np.abs(H)))
+    fails = ~active & ((B < L - slack) | (B > H + slack))
+    alpha, beta = lo.max(axis=2), hi.min(axis=2)
+    with np.errstate(invalid="ignore"):
+        fail = fails.any(axis=2) | ~(alpha <= beta + _TOLERANCE * (
+            1.0 + np.abs(np.where(np.isfinite(alpha), alpha, 0.0))
+            + np.abs(np.where(np.isfinite(beta), beta, 0.0))))
+    alpha = np.where(fail, np.inf, alpha)
+    beta = np.where(fail, -np.inf, beta)
+    bad = np.where(fails.any(axis=2), fails.argmax(axis=2), -1)
+    return alpha, beta, lo.argmax(axis=2), hi.argmin(axis=2), bad, fail
+
+
+def _speed_cap(sample, limits) -> np.ndarray:
+    """Largest σ̇ from velocity, path-speed and torque–speed limits at each knot, (N,)."""
+    x_vel, _ = velocity_bound(sample, limits)
+    with np.errstate(divide="ignore"):
+        clip = np.min(limits.no_load_speed / np.abs(sample.dq), axis=1)
+    return np.minimum(np.sqrt(x_vel), clip)
+
+
+def _feasible(sample, limits, y):
+    return ~_accel_bounds(sample, limits, y)[5]
+
+
+def _max_speed(samples, limits) -> np.ndarray:
+    """Largest σ̇ with an admissible σ̈ at every knot (both coefficient sets), by bisection.
+
+    Assumes the admissible σ̇ form an interval [0, σ̇_max] (rest is checked before).
+    """
+    def admissible(speed):
+        return np.all([_feasible(s, limits, speed[:, None])[:, 0] for s in samples], axis=0)
+
+    caps = np.minimum(*(_speed_cap(s, limits) for s in samples))
+    hi = np.where(np.isfinite(caps), caps, 1.0)
+    for _ in range(64):  # without a velocity limit: double until inadmissible
+        grow = ~np.isfinite(caps) & admissible(hi)
+        if not grow.any():
+            break
+        hi = np.where(grow, 2.0 * hi, hi)
+    else:
+        raise ModelError("limits", "none", "must bound σ̇ (no limit does on this curve)")
+    at_cap = np.isfinite(caps) & admissible(hi)
+    lo = np.zeros_like(hi)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        good = admissible(mid)
+        lo, hi = np.where(good, mid, lo), np.where(good, hi, mid)
+    return np.where(at_cap, caps, lo)
+
+
+@nb.njit(cache=True)
+def _range(sigma, y, count, dy, a_start, b_start, i, a):
+    """Levels b at knot i + 1 whose σ̈ from level a at knot i can lie in [α, β] of the start."""
+    d = sigma[i + 1] - sigma[i]
+    ya = y[i, a]
+    lo_u, hi_u = a_start[i, a], b_start[i, a]
+    x_hi = ya * ya + 2.0 * d * hi_u
+    if lo_u > hi_u or x_hi < 0:
+        return 0, -1
+    if count[i + 1] == 1:
+        return 0, 0
+    x_lo = max(ya * ya + 2.0 * d * lo_u, 0.0)
+    b0 = min(int(np.floor(np.sqrt(x_lo) / dy[i + 1])), count[i + 1] - 1)
+    b1 = min(int(np.ceil(np.sqrt(max(x_hi, 0.0)) / dy[i + 1])), count[i + 1] - 1)
+    return max(b0, 0), b1
+
+
+@nb.njit(cache=True)
+def _admissible(sigma, y, a_start, b_start, a_end, b_end, i, a, b):
+    """Whether the transition (knot i, level a) → (knot i + 1, level b) meets the limits."""
+    ya, yb = y[i, a], y[i + 1, b]
+    if ya + yb <= 0.0:
+        return False
+    u = (yb * yb - ya * ya) / (2.0 * (sigma[i + 1] - sigma[i]))
+    tol = 1e-9 * (1.0 + abs(u))
+    return (a_start[i, a] - tol <= u <= b_start[i, a] + tol
+            and a_end[i + 1, b] - tol <= u <= b_end[i + 1, b] + tol)
+
+
+@nb.njit(cache=True)
+def _last_reachable(sigma, y, count, dy, a_start, b_start, a_end, b_end):
+    """Index of the last knot that some grid path from the start reaches."""
+    n = y.shape[0]
+    reach = np.zeros(y.shape, dtype=np.bool_)
+    reach[0, 0] = True
+    for i in range(n - 1):
+        any_next = False
+        for a in range(count[i]):
+            if not reach[i, a]:
+                continue
+            b0, b1 = _range(sigma, y, count, dy, a_start, b_start, i, a)
+            for b in range(b0, b1 + 1):
+                if _admissible(sigma, y, a_start, b_start, a_end, b_end, i, a, b):
+                    reach[i + 1, b] = True
+                    any_next = True
+        if not any_next:
+            return i
+    return n - 1
+
+
+@nb.njit(cache=True)
+def _solve(sigma, y, count, dy, a_start, b_start, a_end, b_end):
+    """Backward DP: cost-to-go and best successor of every (knot, level)."""
+    n, m = y.shape
+    cost = np.full((n, m), np.inf)
+    best = np.full((n, m), -1, dtype=np.int64)
+    for j in range(count[n - 1]):
+        cost[n - 1, j] = 0.0
+    for i in range(n - 2, -1, -1):
+        d = sigma[i + 1] - sigma[i]
+        for a in range(count[i]):
+            b0, b1 = _range(sigma, y, count, dy, a_start, b_start, i, a)
+            for b in range(b0, b1 + 1):
+                if cost[i + 1, b] == np.inf or not _admissible(
+                        sigma, y, a_start, b_start, a_end, b_end, i, a, b):
+                    continue
+                total = 2.0 * d / (y[i, a] + y[i + 1, b]) + cost[i + 1, b]
+                if total < cost[i, a]:
+                    cost[i, a] = total
+                    best[i, a] = b
+    return cost, best
+
+
+def solve_dynamic_programming(
+    system,
+    n_sigma: int = 200,
+    n_velocity: int = 200,
+    x_start: float = 0.0,
+    x_end: float = 0.0,
+) -> PhaseSolution:
+    """The minimum-time motion on a (σ, σ̇) grid by dynamic programming.
+
+    Args:
+        system: The :class:`~coordspace.timing.system.CoupledSystem` (every limit applies,
+            velocity-dependent torque limits and viscous friction included).
+        n_sigma: Stages of the uniform σ grid (the curve's breakpoints and corners are
+            added as knots; at corners σ̇ = 0).
+        n_velocity: σ̇ levels per knot, from 0 to the maximum-velocity curve there.
+        x_start: σ̇² at σ = 0 [1/s²] (the first knot has this one level).
+        x_end: σ̇² at σ = 1 [1/s²] (the last knot has this one level).
+
+    Returns:
+        The solution (method "dynamic_programming") with ``max_velocity`` at the knots;
+        ``info`` has ``n_sigma``, ``n_velocity`` and ``solve_time`` [s]. Its duration
+        converges at first order in Δσ and in Δσ̇ / Δσ (see the module notes: take
+        n_velocity several times n_sigma).
+
+    Raises:
+        InfeasibleError: No grid path meets the limits (with σ, s1, s2 and the binding
+            constraint); on a coarse grid this can happen where a finer one succeeds.
+        ModelError: Bad grid sizes or speeds.
+    """
+    for name, value, least in (("n_sigma", n_sigma, 1), ("n_velocity", n_velocity, 2)):
+        if int(value) != value or value < least:
+            raise ModelError(name, value, f"must be an integer ≥ {least}")
+    for name, value in (("x_start", x_start), ("x_end", x_end)):
+        if not (np.isfinite(value) and value >= 0):
+            raise ModelError(name, value, "must be ≥ 0 [1/s²]")
+    start_time = time.perf_counter()
+    limits = system.limits
+    sigma = _knots(system.curve, int(n_sigma))
+    # the end of each stage uses the coefficients of its own piece (left limits)
+    left = sigma.copy()
+    breaks = np.isin(sigma, np.asarray(getattr(system.curve, "breakpoints", ()), dtype=float))
+    left[breaks & (sigma > 0)] = np.nextafter(sigma[breaks & (sigma > 0)], -np.inf)
+    right_sample, left_sample = system.evaluate(sigma), system.evaluate(left)
+    names = _row_names(limits)
+    rest = np.zeros((len(sigma), 1))
+    for smp in (right_sample, left_sample):
+        _, _, ilo, ihi, bad, fail = _accel_bounds(smp, limits, rest)
+        if fail.any():
+            i = int(np.argmax(fail[:, 0]))
+            rows = ({int(bad[i, 0])} if bad[i, 0] >= 0
+                    else dict.fromkeys((int(ilo[i, 0]), int(ihi[i, 0]))))
+            raise _fail(system, sigma[i], " against ".join(names[r] for r in rows),
+                        "the limits cannot be met even at rest: a holding torque exceeds "
+                        "what the other limits allow")
+    y_max = _max_speed((right_sample, left_sample), limits)
+    corners = np.isin(sigma, np.asarray(getattr(system.curve, "corners", ()), dtype=float))
+    y_max[corners] = 0.0
+    for name, value, i in (("x_start", x_start, 0), ("x_end", x_end, -1)):
+        if value > y_max[i] ** 2 * (1 + 1e-9):
+            raise _fail(system, sigma[i], "the maximum-velocity curve",
+                        f"{name} = {value:.6g} 1/s² exceeds x_max = {y_max[i] ** 2:.6g}")
+    m = int(n_velocity)
+    count = np.where(y_max > 0, m, 1)
+    count[0] = count[-1] = 1
+    y = y_max[:, None] * np.linspace(0.0, 1.0, m)[None, :]
+    y[0, 0], y[-1, 0] = np.sqrt(x_start), np.sqrt(x_end)
+    dy = np.where(y_max > 0, y_max / (m - 1), 1.0)
+    a_start, b_start = _accel_bounds(right_sample, limits, y)[:2]
+    a_end, b_end = _accel_bounds(left_sample, limits, y)[:2]
+    cost, best = _solve(sigma, y, count, dy, a_start, b_start, a_end, b_end)
+    if not np.isfinite(cost[0, 0]):
+        i = _last_reachable(sigma, y, count, dy, a_start, b_start, a_end, b_end)
+        raise _fail(system, sigma[i], "the σ̇ grid", "no admissible transition on the "
+                    f"grid beyond this knot (n_sigma = {n_sigma}, n_velocity = {n_velocity}"
+                    "; a finer grid may succeed)")
+    level = np.zeros(len(sigma), dtype=np.int64)
+    for i in range(len(sigma) - 1):
+        level[i + 1] = best[i, level[i]]
+    ys = y[np.arange(len(sigma)), level]
+    x = ys * ys
+    u = np.diff(x) / (2 * np.diff(sigma))
+    return PhaseSolution(
+        "dynamic_programming", sigma, x, u, max_velocity=y_max**2,
+        info={"n_sigma": int(n_sigma), "n_velocity": m,
+              "solve_time": time.perf_counter() - start_time})
+
+
+def _row_names(limits) -> list[str]:
+    m = len(limits.torque_lower)
+    names = [f"torque of {limits.joint_name(k)}" for k in range(m)]
+    return names + [f"acceleration of {limits.joint_name(k)}" for k in range(m)]
+
+
+def _fail(system, sigma: float, constraint: str, message: str) -> InfeasibleError:
+    cs = system.curve.evaluate(np.array([float(sigma)]))
+    return InfeasibleError(message, sigma, float(cs.s1[0]), float(cs.s2[0]), constraint)

@@ -1,0 +1,261 @@
+r"""Exact minimum-time scaling by numerical integration (Bobrow–Dubowsky–Gibson, Shin–McKay).
+
+In the phase plane (σ, x = σ̇²) the admissible accelerations are α(σ, x) ≤ σ̈ ≤ β(σ, x)
+and x ≤ x_max(σ), the maximum-velocity curve (MVC), see :mod:`~coordspace.timing.phase_plane`.
+The time-optimal motion is bang-bang: σ̈ = β or α, except where it slides along a
+velocity-limit arc of the MVC. Three sweeps, each an adaptive Dormand–Prince 5(4)
+integration of dx/dσ = 2σ̈ with event location (regula falsi on the step length):
+
+1. **Forward** from (0, x_start) with σ̈ = β until the curve F reaches the MVC or the end.
+2. **Backward** from (1, x_end) with σ̈ = α, capped by the MVC, until it meets F: where it
+   reaches the MVC it follows it as long as 2α ≤ x_max' (the states there can still brake
+   to the end) and leaves it, again with α, where 2α > x_max'. This curve B bounds the states
+   from which the end can be reached; the points where it leaves the MVC are the switching
+   points: tangent points, discontinuity points, zero-inertia points (a row with A_k = 0,
+   e.g. σ = 0 on s2 = s1**2) and the ends of velocity-limit arcs.
+3. **Forward** from where B meets F, along B (σ̈ = α on braking arcs, x_max'/2 on
+   velocity-limit arcs), leaving it with σ̈ = β wherever B runs along the MVC more steeply
+   than β can follow (at a switching point), and meeting it again.
+
+The profile is the pointwise minimum of the forward curves and B. Steps end at the
+breakpoints of the coefficients (the curve's, and the paths' junctions): σ̈ may jump there,
+and the state stays below the MVC of both sides.
+
+The knots of the returned :class:`~coordspace.timing.solution.PhaseSolution` are the accepted
+steps. Steps are limited by the integration error (``tolerance``) and by the error of the
+stage representation (x linear between knots), whose effect on the duration is estimated per
+stage and kept below ``knot_tolerance`` relative to the stage's time. The stages' constant
+σ̈, (x_{k+1} − x_k)/2Δ_k, differs from the integrated σ̈ (``info["ddsigma"]``) by O(Δ), so
+torques computed with it miss their limits by O(Δ) too (about 0.3% at the default).
+
+The stepping is in :mod:`~coordspace.timing.integration_steps`, the sweeps in
+:mod:`~coordspace.timing.integration_passes`, the switching points in
+:mod:`~coordspace.timing.switching`; this module assembles the sweeps per phase (between
+stops) and validates.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+
+import numpy as np
+
+from coordspace.exceptions import ModelError
+from coordspace.timing.integration_passes import (
+    END_TOO_FAST,
+    END_UNREACHABLE,
+    OK,
+    START_TOO_FAST,
+    TOO_MANY,
+    backward_pass,
+    forward_pass,
+)
+from coordspace.timing.integration_steps import bang_slope, dopri_step, stage_errors
+from coordspace.timing.phase_plane import (
+    TORQUE,
+    accel_bounds,
+    build_model,
+    grid_mvc,
+    mvc,
+    row_name,
+    scratch,
+)
+from coordspace.timing.solution import InfeasibleError, PhaseSolution
+from coordspace.timing.switching import classify
+
+__all__ = ["solve_integration"]
+
+
+def _arrays(cap: int, floats: int, ints: int) -> list:
+    return [np.empty(cap) for _ in range(floats)] + [np.empty(cap, dtype=np.int64)
+                                                      for _ in range(ints)]
+
+
+class _Full(Exception):
+    """The step arrays are full."""
+
+
+def _phase(system, model, breaks, lo, hi, xs, xe, tolerance, knot_tolerance, x_ref, cap):
+    """The motion between two stops (ends or corners): knots, stage σ̈, switching points."""
+    empty = np.empty(0)
+    switching, control = [], []
+    if xs > mvc(model, lo, scratch(model))[0] * (1 + 1e-9):
+        _check(system, model, START_TOO_FAST, lo)
+    # 1. forward from the start with σ̈ = β until the MVC
+    fwd = _arrays(cap, 4, 2)
+    nf, _, _, status, _ = forward_pass(model, breaks, empty, empty, empty, empty, empty, lo, hi,
+                                       xs, False, tolerance, knot_tolerance, x_ref, 0.05, *fwd)
+    _check(system, model, status, hi)
+    fs, fx, f0, f1 = fwd[0][:nf], fwd[1][:nf], fwd[2][:nf - 1], fwd[3][:nf - 1]
+    if fs[-1] >= hi and fx[-1] < xe * (1.0 - 1e-6) - 1e-12 * x_ref:
+        _check(system, model, END_UNREACHABLE, hi)
+    # 2. backward from the end: B, down to where it meets the forward curve
+    back = (np.empty(cap), np.empty(cap), np.empty(cap, dtype=np.int64), np.empty(cap),
+            np.empty(cap))
+    nb_, status, meet = backward_pass(model, breaks, lo, hi, xe, tolerance, knot_tolerance, x_ref,
+                                      0.05, fs, fx, f0, f1, *back)
+    _check(system, model, status, meet)
+    bs, bx = back[0][:nb_][::-1].copy(), back[1][:nb_][::-1].copy()
+    bt, b0, b1 = (a[:nb_ - 1][::-1].copy() for a in (back[2], back[4], back[3]))
+    # the forward curve up to the meeting point, its last step ending there
+    k = int(np.searchsorted(fs, meet, side="left")) - 1
+    if k >= 0 and meet > fs[k]:
+        work = scratch(model)
+        k1 = 2 * f0[k] if k < len(f0) else bang_slope(model, work, fs[k], fx[k], 1)
+        x_meet, k7, _ = dopri_step(model, work, fs[k], fx[k], k1, meet - fs[k], 1)
+        head = (np.append(fs[:k + 1], meet), np.append(fx[:k + 1], x_meet),
+                np.append(f0[:k], f0[k] if k < len(f0) else 0.5 * k1),
+                np.append(f1[:k], 0.5 * k7))
+    else:
+        head = (fs[:1], fx[:1], empty, empty)
+    bx[0] = head[1][-1]
+    control.append(float(meet))
+    # 3. on from the meeting point along B, leaving it with σ̈ = β where it can
+    fwd = _arrays(cap, 4, 2)
+    n, n_leave, n_meet, status, where = forward_pass(
+        model, breaks, bs, bx, bt, b0, b1, meet, hi, bx[0], True, tolerance, knot_tolerance,
+        x_ref, 0.05, *fwd)
+    _check(system, model, status, where)
+    ks = np.concatenate((head[0][:-1], fwd[0][:n]))
+    kx = np.concatenate((head[1][:-1], fwd[1][:n]))
+    k_0 = len(head[0]) - 1
+    for i in fwd[4][:n_leave]:
+        at = k_0 + abs(int(i))
+        kind = "velocity_limit" if i < 0 else classify(model, float(ks[at]), breaks)
+        switching.append({"sigma": float(ks[at]), "x": float(kx[at]), "kind": kind})
+    control += [float(ks[k_0 + i]) for i in fwd[5][:n_meet]]
+    u0 = np.concatenate((head[2], fwd[2][:n - 1]))
+    u1 = np.concatenate((head[3], fwd[3][:n - 1]))
+    keep = np.flatnonzero(np.diff(ks) > 0)
+    knots = np.stack((ks[np.append(keep, len(ks) - 1)], kx[np.append(keep, len(ks) - 1)]))
+    return knots, np.stack((u0[keep], u1[keep])), switching, control
+
+
+def _fail(system, message: str, sigma: float, constraint: str) -> InfeasibleError:
+    cs = system.curve.evaluate(np.array([float(sigma)]))
+    return InfeasibleError(message, sigma, float(cs.s1[0]), float(cs.s2[0]), constraint)
+
+
+def _check(system, model, status: int, where: float) -> None:
+    """Raise for a failed sweep, saying where and which limit."""
+    if status == OK:
+        return
+    if status == TOO_MANY:
+        raise _Full
+    limits = system.limits
+    f = scratch(model)
+    x_max, kind, ri, _, _ = mvc(model, where, f)
+    if status == END_TOO_FAST:
+        raise _fail(system, f"the end speed exceeds the maximum-velocity curve (σ̇² ≤ "
+                    f"{x_max:.6g} 1/s²)", where, row_name(limits, kind, ri))
+    if status == START_TOO_FAST:
+        raise _fail(system, "the start speed is too high to brake in time for the limits "
+                    "ahead", where, "deceleration limits")
+    if status == END_UNREACHABLE:
+        raise _fail(system, "the end speed cannot be reached: even the largest "
+                    "acceleration falls short", where, "acceleration limits")
+    row = accel_bounds(model, f, 0.0)[2]
+    raise _fail(system, "the motion cannot brake to the end speed: even the largest "
+                "deceleration is not enough (σ̇ reaches 0 before the end)", where,
+                row_name(limits, TORQUE, row))
+
+
+def solve_integration(
+    system,
+    x_start: float = 0.0,
+    x_end: float = 0.0,
+    tolerance: float = 1e-9,
+    *,
+    knot_tolerance: float = 1e-6,
+    grid_points: int = 256,
+    max_knots: int = 200_000,
+) -> PhaseSolution:
+    r"""The exact minimum-time motion along the curve, by bang-bang integration.
+
+    Args:
+        system: The :class:`~coordspace.timing.system.CoupledSystem`; every limit applies
+            (torque with viscous and Coulomb friction, torque–speed lines, joint velocity,
+            acceleration and path-speed limits). At the curve's corners σ̇ = 0.
+        x_start: σ̇² at σ = 0 [1/s²].
+        x_end: σ̇² at σ = 1 [1/s²].
+        tolerance: Integration error of x per unit σ, relative to the largest x_max [−].
+        knot_tolerance: Relative time error allowed per stage for representing the motion
+            by stages of constant σ̈ between the accepted steps [−]; their count grows as
+            1/√knot_tolerance.
+        grid_points: σ samples of the coefficient splines over [0, 1] (error O(h⁴)).
+        max_knots: Capacity of the step arrays.
+
+    Returns:
+        The solution (method "integration"), knots at the accepted steps. ``info`` has
+        ``switching_points`` (dicts of σ, x and kind: "tangent", "discontinuity",
+        "zero_inertia" or "velocity_limit"), ``control_switches`` (σ where the motion
+        meets B, σ̈ switching from β to α), ``steps``, ``ddsigma`` (the integration's σ̈ at
+        each knot, the value of the following stage, shape (K+1,)), ``stage_ddsigma`` (σ̈
+        at the start and end of each stage, shape (K, 2)), ``stage_error`` (the
+        estimated time error of each stage [s], shape (K,)), ``error_estimate`` [s],
+        ``duration_corrected`` [s] (duration minus the stage errors) and ``run_time`` [s].
+
+    Raises:
+        InfeasibleError: No motion meets the limits (e.g. a holding torque above its limit,
+            where the MVC reaches 0), with σ, s1, s2 and the binding constraint.
+        ModelError: Negative x_start or x_end, tolerances outside (0, 1), fewer than 8 grid
+            points, or max_knots too small.
+    """
+    start_time = time.perf_counter()
+    for name, value in (("x_start", x_start), ("x_end", x_end)):
+        if not (np.isfinite(value) and value >= 0):
+            raise ModelError(name, value, "must be ≥ 0 [1/s²]")
+    for name, value in (("tolerance", tolerance), ("knot_tolerance", knot_tolerance)):
+        if not (np.isfinite(value) and 0 < value < 1):
+            raise ModelError(name, value, "must lie in (0, 1)")
+    if int(grid_points) != grid_points or grid_points < 8:
+        raise ModelError("grid_points", grid_points, "must be an integer ≥ 8")
+    limits = system.limits
+    model, sample, breaks = build_model(system, grid_points)
+    x_max, _, rows, rest_ok = grid_mvc(model, sample.sigma)
+    if not rest_ok.all():
+        i = int(np.argmin(rest_ok))
+        names = [row_name(limits, TORQUE, int(r)) for r in dict.fromkeys(rows[i])]
+        raise _fail(system, "the limits cannot be met even at rest (x_max = 0): a holding "
+                    "torque exceeds what the other limits allow", sample.sigma[i],
+                    " against ".join(names))
+    finite = x_max[np.isfinite(x_max)]
+    x_ref = float(finite.max()) if len(finite) else 1.0
+    ends = np.unique(np.concatenate(([0.0, 1.0], np.asarray(
+        getattr(system.curve, "corners", ()), dtype=float))))
+    knots, stages, switching, control = [], [], [], []
+    for lo, hi in itertools.pairwise(ends):
+        xs = float(x_start) if lo == 0.0 else 0.0
+        xe = float(x_end) if hi == 1.0 else 0.0
+        cap = min(int(max_knots), 16384)
+        while True:
+            try:
+                part = _phase(system, model, breaks, lo, hi, xs, xe, tolerance,
+                              knot_tolerance, x_ref, cap)
+                break
+            except _Full:
+                if cap >= max_knots:
+                    raise ModelError("max_knots", max_knots, "is too small for the "
+                                     "tolerances") from None
+                cap = min(4 * cap, int(max_knots))
+        knots.append(part[0])
+        stages.append(part[1])
+        switching += part[2]
+        control += part[3]
+    sigma = np.concatenate([k[0, int(i > 0):] for i, k in enumerate(knots)])
+    x = np.maximum(np.concatenate([k[1, int(i > 0):] for i, k in enumerate(knots)]), 0.0)
+    u_stage = np.concatenate(stages, axis=1)
+    h = np.diff(sigma)
+    stage_error = stage_errors(sigma, x, u_stage[0], u_stage[1])
+    solution = PhaseSolution("integration", sigma, x, np.diff(x) / (2 * h),
+                             max_velocity=grid_mvc(model, sigma)[0])
+    duration = solution.duration
+    solution.info.update(
+        switching_points=switching, control_switches=control, steps=len(sigma) - 1,
+        ddsigma=np.append(u_stage[0], u_stage[1, -1]), stage_ddsigma=u_stage.T.copy(),
+        stage_error=stage_error,
+        error_estimate=float(abs(stage_error.sum()) + tolerance * duration),
+        duration_corrected=float(duration - stage_error.sum()),
+        grid_points=len(sample.sigma), run_time=time.perf_counter() - start_time)
+    return solution

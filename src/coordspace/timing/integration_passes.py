@@ -1,0 +1,290 @@
+"""The backward and forward sweeps of the integration method, as numba kernels.
+
+:func:`backward_pass` integrates the braking curve B from the end, capped by the MVC;
+:func:`forward_pass` integrates with σ̈ = β from the start, capped by the MVC (the first
+sweep) or by B (the last sweep, which follows B and leaves it at the switching points). See
+:mod:`~coordspace.timing.integration` for the method. The sweeps return one of the status
+codes below and where it arose.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from coordspace.timing.integration_steps import (
+    bang_slope,
+    chord_error,
+    dopri_step,
+    hermite_mid,
+    hermite_value,
+    locate_cap,
+    stage_time,
+    step_errors,
+    step_factor,
+)
+from coordspace.timing.phase_plane import above, mvc, mvc_at, on_mvc, scratch
+from coordspace.timing.switching import slide_end
+
+__all__ = [
+    "CANNOT_BRAKE",
+    "END_TOO_FAST",
+    "END_UNREACHABLE",
+    "OK",
+    "START_TOO_FAST",
+    "TOO_MANY",
+    "backward_pass",
+    "forward_pass",
+]
+
+#: stage types of B: a braking arc (σ̈ = α) or along the MVC
+_FREE, _ON_MVC = 0, 1
+#: status codes of the sweeps
+OK, END_TOO_FAST, CANNOT_BRAKE, TOO_MANY, END_UNREACHABLE, START_TOO_FAST = range(6)
+
+
+@nb.njit(cache=True)
+def backward_pass(model, breaks, lo, hi, x_end, tol, ktol, x_ref, h_max, fs, fx, f0, f1, ks, kx,
+                  kt, ua, ub):
+    """Backward sweep: B(σ) from (hi, x_end) down to where it meets the forward curve F.
+
+    F is given by ascending knots fs, fx and σ̈ f0, f1 at its stages' ends. B's knots come
+    in decreasing σ; stage k (knot k to k + 1) has type kt[k] and σ̈ ua[k] at its upper
+    end, ub[k] at its lower end; zero-length stages are jumps of B. Steps end at the
+    breakpoints. Returns (number of knots, status, σ of the status); B ends where it meets
+    F (status OK).
+    """
+    f = scratch(model)
+    empty = np.empty(0)
+    s = hi
+    top = mvc(model, s, f)[0]
+    if x_end > top * (1.0 + 1e-9):
+        return 0, END_TOO_FAST, s
+    x = min(x_end, top)
+    ks[0], kx[0] = s, x
+    on, u_here = False, 0.0
+    if x >= top * (1.0 - 1e-12):
+        _, u_here, margin = on_mvc(model, s, f, lo, hi, -1)
+        on = margin <= 0.0
+    n, h, stuck = 1, min(1e-3, h_max), 0
+    f_end = fs[-1]
+    nxt = np.searchsorted(breaks, s, side="left") - 1  # the breakpoint below s
+    while s > lo:
+        if n >= len(ks) - 4:
+            return n, TOO_MANY, s
+        stop = max(breaks[nxt], lo) if nxt >= 0 else lo
+        h_free = h
+        h = min(h, s - stop)  # this step ends at the next breakpoint at the latest
+        at_stop = False
+        if on:  # along the MVC while B may stay on it
+            s1 = s - h
+            if h >= s - stop - 1e-15:
+                s1, at_stop = stop, True
+            x1, u1, margin = on_mvc(model, s1, f, lo, hi, -1)
+            xm = hermite_mid(h, x, x1, -2.0 * u_here, -2.0 * u1)
+            e_knot = abs(chord_error(h, x, xm, x1)) / (ktol * stage_time(h, x, x1))
+            if e_knot > 1.0 and h > 1e-12:
+                h *= max(0.2, step_factor(0.0, e_knot))
+                continue
+            if margin > 0.0:  # B leaves the MVC in (s1, s]
+                s1 = slide_end(model, f, lo, hi, s1, s, -1, True)[1]
+                x1, u1, _ = on_mvc(model, s1, f, lo, hi, -1)
+                on, at_stop = False, False
+            if s1 <= f_end and x1 >= hermite_value(fs, fx, f0, f1, s1):  # meets F
+                a, b = s1, s
+                for _ in range(60):
+                    mid = 0.5 * (a + b)
+                    if mvc_at(model, mid, f, lo, hi) >= hermite_value(fs, fx, f0, f1, mid):
+                        a = mid
+                    else:
+                        b = mid
+                    if b - a < 1e-14:
+                        break
+                x1, u1, _ = on_mvc(model, a, f, lo, hi, -1)
+                kt[n - 1], ua[n - 1], ub[n - 1] = _ON_MVC, u_here, u1
+                ks[n], kx[n] = a, x1
+                return n + 1, OK, a
+            if s1 < s:
+                kt[n - 1], ua[n - 1], ub[n - 1] = _ON_MVC, u_here, u1
+                ks[n], kx[n] = s1, x1
+                n += 1
+            s, x, u_here = s1, x1, u1
+            h = min(h_max, h * min(4.0, step_factor(0.0, e_knot)))
+        else:
+            k1 = bang_slope(model, f, s, x, -1)
+            x1, k7, e_ode, e_knot = step_errors(model, f, s, x, k1, h, -1, tol, ktol, x_ref)
+            if (e_ode > 1.0 or e_knot > 1.0) and h > 1e-12:
+                h *= max(0.2, step_factor(e_ode, e_knot))
+                continue
+            s1 = s - h
+            if s1 <= f_end and x1 >= hermite_value(fs, fx, f0, f1, s1):  # meets F in this step
+                ha = locate_cap(model, f, s, x, k1, h, -1, lo, hi, fs, fx, f0, f1, x_ref)[0]
+                xc, kc, _ = dopri_step(model, f, s, x, k1, -ha, -1)
+                kt[n - 1], ua[n - 1], ub[n - 1] = _FREE, 0.5 * k1, 0.5 * kc
+                ks[n], kx[n] = s - ha, xc
+                return n + 1, OK, s - ha
+            if above(model, f, s1, x1):  # reaches the MVC in this step
+                ha, hb = locate_cap(model, f, s, x, k1, h, -1, lo, hi, empty, empty, empty,
+                                    empty, x_ref)
+                if ha <= 1e-12 * max(h, 1e-3):
+                    # grazing the MVC where B just left it (e.g. at a zero-inertia point):
+                    # a short capped step B(σ − h) = min(x_max, B − 2αh), longer if repeated
+                    stuck += 1
+                    ha = hb = min(s - stop, 1e-9 * 2.0 ** min(stuck, 40))
+                xc, kc, _ = dopri_step(model, f, s, x, k1, -ha, -1)
+                sc = s - ha
+                top_here = mvc_at(model, sc, f, lo, hi)
+                top, u_here, _ = on_mvc(model, s - hb, f, lo, hi, -1)
+                kt[n - 1], ua[n - 1], ub[n - 1] = _FREE, 0.5 * k1, 0.5 * kc
+                ks[n], kx[n] = sc, min(xc, top_here)
+                n += 1
+                x = min(xc, top_here)
+                if top < x - 1e-9 * x_ref and stuck == 0:  # the MVC jumps down here
+                    kt[n - 1], ua[n - 1], ub[n - 1] = _ON_MVC, u_here, u_here
+                    ks[n], kx[n] = sc, top
+                    n += 1
+                    x = top
+                s = sc
+                on = stuck == 0
+                at_stop = sc <= stop + 1e-15
+                if at_stop:
+                    s = stop
+            else:
+                if x1 <= 0.0 and s1 > lo + 1e-12:
+                    return n, CANNOT_BRAKE, s1
+                at_stop = s1 <= stop + 1e-15
+                if at_stop:
+                    s1 = stop
+                kt[n - 1], ua[n - 1], ub[n - 1] = _FREE, 0.5 * k1, 0.5 * k7
+                ks[n], kx[n] = s1, max(x1, 0.0)
+                n += 1
+                s, x, stuck = s1, max(x1, 0.0), 0
+                h = min(h_max, h * min(4.0, step_factor(e_ode, e_knot)))
+        if at_stop and s > lo:
+            n, x, on, u_here, s = _cross(model, f, lo, hi, stop, x, n, ks, kx, kt, ua, ub)
+            nxt -= 1
+            h = max(h, h_free)
+    return n, START_TOO_FAST, lo
+
+
+@nb.njit(cache=True)
+def _cross(model, f, lo, hi, b, x, n, ks, kx, kt, ua, ub):
+    """Backward across a breakpoint b: B drops to the left MVC where that is lower.
+
+    Returns (knots, x, on the MVC, σ̈ sliding there, σ just left of b).
+    """
+    sl = b - 4e-16
+    top, u_slide, margin = on_mvc(model, sl, f, lo, hi, -1)
+    if x > top * (1.0 + 1e-12):  # a zero-length stage: B jumps up (going forward) at b
+        kt[n - 1], ua[n - 1], ub[n - 1] = _ON_MVC, u_slide, u_slide
+        ks[n], kx[n] = b, top
+        n += 1
+        x = top
+    return n, x, x >= top * (1.0 - 1e-12) and margin <= 0.0, u_slide, sl
+
+
+@nb.njit(cache=True)
+def forward_pass(model, breaks, bs, bx, bt, b0, b1, lo, hi, x_start, follow, tol, ktol, x_ref,
+                 h_max, ks, kx, u0, u1, leaves, meets):
+    """Forward sweep with u = β from (lo, x_start), capped by B or, without B, the MVC.
+
+    B is given by ascending knots bs, bx and its stages' types bt and σ̈ b0, b1 at their
+    ends; ``follow`` starts on it. Fills knots ks, kx and the σ̈ at both ends of each
+    stage, u0 and u1; ``leaves`` gets the knots where the motion leaves B (negative: where
+    it passes from a velocity-limit arc of B to a braking arc), ``meets`` those where it
+    meets B (σ̈ switches from β to α). Steps end at the breakpoints. Returns (knots, leave
+    points, meet points, status, σ of the status). Capped by the MVC it stops where it
+    reaches the MVC.
+    """
+    f = scratch(model)
+    capped = len(bs) > 1
+    s, x = lo, x_start
+    ks[0], kx[0] = s, x
+    n, n_leave, n_meet, force = 1, 0, 0, 0
+    h = min(1e-3, h_max)
+    margin_next, margin_at = 0.0, -1.0
+    nxt = np.searchsorted(breaks, s, side="right")  # the breakpoint above s
+    while s < hi:
+        if n >= len(ks) - 3:
+            return n, n_leave, n_meet, TOO_MANY, s
+        if follow:
+            j = min(np.searchsorted(bs, s, side="right") - 1, len(bs) - 2)
+            w = (s - bs[j]) / (bs[j + 1] - bs[j])
+            start_u = (1.0 - w) * b0[j] + w * b1[j]
+            leave = s == bs[j] and x < bx[j] - 1e-12 * x_ref  # B jumps up here
+            if not leave and bt[j] == _ON_MVC and force == 0:
+                here = margin_next if margin_at == s else on_mvc(model, s, f, lo, hi, 1)[2]
+                margin_next, margin_at = on_mvc(model, bs[j + 1], f, lo, hi, 1)[2], bs[j + 1]
+                if here > 0.0:
+                    leave = True
+                elif margin_next > 0.0:
+                    a = slide_end(model, f, lo, hi, s, bs[j + 1], 1, False)[0]
+                    if a > s:
+                        xa, ua_, _ = on_mvc(model, a, f, lo, hi, 1)
+                        u0[n - 1], u1[n - 1] = start_u, ua_
+                        ks[n], kx[n] = a, xa
+                        n += 1
+                        s, x = a, xa
+                    leave = True
+            if leave:
+                leaves[n_leave] = n - 1
+                n_leave += 1
+                follow = False
+                while nxt < len(breaks) and breaks[nxt] <= s:
+                    nxt += 1
+                continue
+            if bt[j] == _ON_MVC and j + 1 < len(bt) and bt[j + 1] == _FREE:
+                leaves[n_leave] = -n  # end of a velocity-limit arc (knot n)
+                n_leave += 1
+            u0[n - 1], u1[n - 1] = start_u, b1[j]
+            ks[n], kx[n] = bs[j + 1], bx[j + 1]
+            n += 1
+            s, x = bs[j + 1], bx[j + 1]
+            force = max(force - 1, 0)
+            continue
+        stop = min(breaks[nxt], hi) if nxt < len(breaks) else hi
+        if stop - s < 1e-14:
+            s = stop
+            nxt += 1
+            continue
+        hs = min(h, stop - s)  # this step ends at the next breakpoint at the latest
+        reach = hs >= stop - s - 1e-15
+        h_eff = hs - 4e-16 if reach and stop < hi else hs  # end left of a breakpoint
+        k1 = bang_slope(model, f, s, x, 1)
+        x1, k7, e_ode, e_knot = step_errors(model, f, s, x, k1, h_eff, 1, tol, ktol, x_ref)
+        if (e_ode > 1.0 or e_knot > 1.0) and hs > 1e-12:
+            h = hs * max(0.2, step_factor(e_ode, e_knot))
+            continue
+        if (x1 > hermite_value(bs, bx, b0, b1, s + h_eff)) if capped else \
+                above(model, f, s + h_eff, x1):
+            ha = locate_cap(model, f, s, x, k1, h_eff, 1, lo, hi, bs, bx, b0, b1, x_ref)[0]
+            xb = hermite_value(bs, bx, b0, b1, s + ha) if capped else \
+                dopri_step(model, f, s, x, k1, ha, 1)[0]
+            if ha > 1e-12 * max(hs, 1e-3):
+                u0[n - 1], u1[n - 1] = 0.5 * k1, 0.5 * bang_slope(model, f, s + ha, xb, 1)
+                ks[n], kx[n] = s + ha, xb
+                n += 1
+            else:
+                force = 1  # met B where it just left it: follow it for one stage
+            if not capped:
+                return n, n_leave, n_meet, OK, s + ha
+            meets[n_meet] = n - 1
+            n_meet += 1
+            s, x = s + ha, xb
+            follow = True
+            continue
+        s1 = stop if reach else s + hs
+        u0[n - 1], u1[n - 1] = 0.5 * k1, 0.5 * k7
+        ks[n], kx[n] = s1, x1
+        n += 1
+        s, x = s1, x1
+        if reach:
+            nxt += 1
+        h = max(h, min(h_max, hs * min(4.0, step_factor(e_ode, e_knot)))) if reach else \
+            min(h_max, hs * min(4.0, step_factor(e_ode, e_knot)))
+    if capped and not follow and x < bx[-1] * (1.0 - 1e-6) - 1e-12 * x_ref:
+        return n, n_leave, n_meet, END_UNREACHABLE, s
+    ks[n - 1] = hi
+    if capped and follow:
+        kx[n - 1] = bx[-1]
+    return n, n_leave, n_meet, OK, s

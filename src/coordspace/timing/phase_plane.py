@@ -1,0 +1,344 @@
+r"""The phase plane (σ, x = σ̇²) of a coupled system, as numba kernels for the integration method.
+
+At a state (σ, x) every torque row k and every joint-acceleration row gives
+:math:`\ell_k(y) \le A_k u + B_k(y) \le h_k(y)` with u = σ̈, y = σ̇ = √x and
+
+.. math::
+
+    A_k = a_k, \quad B_k = b_k y^2 + c_k + v_k y, \quad
+    [\ell_k, h_k] = [\tau^-_k, \tau^+_k]\,\max(0, 1 - |q'_k| y / \omega_{0,k})
+
+(torque with viscous friction and the torque–speed line), or :math:`A_k = q'_k`,
+:math:`B_k = q''_k y^2` (joint acceleration). Rows with A_k ≠ 0 bound u, so the admissible
+accelerations are an interval :math:`\alpha(\sigma, x) \le u \le \beta(\sigma, x)`; rows with
+A_k = 0 (zero-inertia points) constrain x alone. Every bound is a quadratic in y divided by
+A_k, so the maximum-velocity curve (MVC) — the largest x with α ≤ β, capped by the velocity
+and path-speed limits — is the smallest positive root of the pairwise differences, exactly.
+
+A *model* is the tuple :func:`build_model` returns: the coefficient splines of
+:mod:`~coordspace.timing.coefficient_splines`, then the per-joint limits (M, 10), the robots'
+path-speed limits and path lengths (2, 2) and whether acceleration limits apply.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from coordspace.timing.coefficient_splines import (
+    build_splines,
+    coulomb_friction,
+    field_slope,
+    fields,
+)
+
+__all__ = [
+    "PATH_SPEED",
+    "TORQUE",
+    "TORQUE_SPEED",
+    "VELOCITY",
+    "above",
+    "accel_bounds",
+    "build_model",
+    "grid_mvc",
+    "mvc",
+    "mvc_at",
+    "on_mvc",
+    "row_name",
+    "scratch",
+    "velocity_cap",
+]
+
+# columns of the per-joint parameter table
+_TL, _TU, _W, _VL, _VU, _AL, _AU, _FC, _AEPS, _DEPS = range(10)
+# kinds of the maximum-velocity curve's binding limit
+TORQUE, VELOCITY, PATH_SPEED, TORQUE_SPEED = 0, 1, 2, 3
+
+
+def build_model(system, grid_points: int = 400):
+    """Spline tables of the coefficients and the limits, for the kernels.
+
+    Args:
+        system: The :class:`~coordspace.timing.system.CoupledSystem`.
+        grid_points: Number of σ samples over [0, 1] (shared among the smooth pieces).
+
+    Returns:
+        ``(model, sample, breaks)``: the kernel tuple, the :class:`SystemSample` at the grid
+        (one vectorised evaluation) and the σ breakpoints.
+    """
+    splines, sample, breaks = build_splines(system, grid_points)
+    limits = system.limits
+    m = sample.a.shape[1]
+    joint = np.empty((m, 10))
+    joint[:, _TL] = limits.torque_lower
+    joint[:, _TU] = limits.torque_upper
+    joint[:, _W] = np.where(np.isfinite(limits.no_load_speed), 1.0 / limits.no_load_speed, 0.0)
+    joint[:, _VL] = limits.velocity_lower
+    joint[:, _VU] = limits.velocity_upper
+    joint[:, _AL] = limits.acceleration_lower
+    joint[:, _AU] = limits.acceleration_upper
+    joint[:, _FC] = coulomb_friction(system)
+    joint[:, _AEPS] = 1e-12 * np.maximum(np.abs(sample.a).max(axis=0), 1e-300)
+    joint[:, _DEPS] = 1e-12 * np.maximum(np.abs(sample.dq).max(axis=0), 1e-300)
+    robot = np.empty((2, 2))
+    robot[:, 0] = limits.path_speed
+    robot[:, 1] = limits.path_length
+    model = (*splines, joint, robot, np.int64(1 if limits.has_acceleration else 0))
+    return model, sample, breaks
+
+
+@nb.njit(cache=True)
+def scratch(model):
+    """Work array of the kernels: the fields, then room for :func:`mvc`."""
+    return np.empty(model[0].shape[1] + 14 * model[5].shape[0])
+
+
+@nb.njit(cache=True)
+def _row(model, f, k, x, y):
+    """(A, B, lower, upper) of constraint row k at (x, y = √x)."""
+    joint = model[5]
+    m = joint.shape[0]
+    if k < m:
+        dq = f[4 * m + k]
+        sign = 1.0 if dq > joint[k, _DEPS] else (-1.0 if dq < -joint[k, _DEPS] else 0.0)
+        c = f[2 * m + k] + joint[k, _FC] * sign
+        scale = max(0.0, 1.0 - abs(dq) * y * joint[k, _W])
+        return (f[k], f[m + k] * x + c + f[3 * m + k] * y, joint[k, _TL] * scale,
+                joint[k, _TU] * scale)
+    j = k - m
+    return f[4 * m + j], f[5 * m + j] * x, joint[j, _AL], joint[j, _AU]
+
+
+@nb.njit(cache=True)
+def accel_bounds(model, f, x):
+    """α, β at (σ, x) for fields ``f`` at σ; rows binding them; rows with A = 0 violated.
+
+    Returns:
+        ``(alpha, beta, lower_row, upper_row, violated_row)`` (violated_row −1 when none).
+    """
+    joint = model[5]
+    m = joint.shape[0]
+    rows = 2 * m if model[7] else m
+    y = math.sqrt(max(x, 0.0))
+    alpha, beta = -np.inf, np.inf
+    ilo, ihi, bad = -1, -1, -1
+    for k in range(rows):
+        a, b, lo, hi = _row(model, f, k, x, y)
+        eps = joint[k % m, _AEPS] if k < m else joint[k - m, _DEPS]
+        if abs(a) > eps:
+            u_lo, u_hi = (lo - b) / a, (hi - b) / a
+            if a < 0:
+                u_lo, u_hi = u_hi, u_lo
+            if u_lo > alpha:
+                alpha, ilo = u_lo, k
+            if u_hi < beta:
+                beta, ihi = u_hi, k
+        elif b < lo - 1e-12 * (1.0 + abs(lo)) or b > hi + 1e-12 * (1.0 + abs(hi)):
+            bad = k
+    return alpha, beta, ilo, ihi, bad
+
+
+@nb.njit(cache=True)
+def velocity_cap(model, f):
+    """Largest σ̇ allowed by velocity, path-speed and torque–speed limits; kind and index."""
+    joint, robot = model[5], model[6]
+    m = joint.shape[0]
+    cap, kind, which = np.inf, -1, -1
+    for k in range(m):
+        dq = f[4 * m + k]
+        y = np.inf
+        if dq > joint[k, _DEPS]:
+            y = joint[k, _VU] / dq
+        elif dq < -joint[k, _DEPS]:
+            y = joint[k, _VL] / dq
+        if y < cap:
+            cap, kind, which = y, VELOCITY, k
+        if joint[k, _W] > 0 and abs(dq) > joint[k, _DEPS]:
+            y = 1.0 / (abs(dq) * joint[k, _W])
+            if y < cap:
+                cap, kind, which = y, TORQUE_SPEED, k
+    for r in range(2):
+        ds = f[6 * m + r]
+        if ds > 0 and np.isfinite(robot[r, 0]):
+            y = robot[r, 0] / (robot[r, 1] * ds)
+            if y < cap:
+                cap, kind, which = y, PATH_SPEED, r
+    return cap, kind, which
+
+
+@nb.njit(cache=True)
+def _first_root(p2, p1, p0, cap):
+    """Smallest y ≥ 0 where p2 y² + p1 y + p0 turns positive (given p0 ≤ 0), else cap."""
+    if p0 > 0:
+        return 0.0
+    if p0 == 0.0:
+        if p1 > 0 or (p1 == 0 and p2 > 0):
+            return 0.0
+        if p2 > 0:
+            return min(-p1 / p2, cap)
+        return cap
+    if p2 == 0.0:
+        return min(-p0 / p1, cap) if p1 > 0 else cap
+    disc = p1 * p1 - 4.0 * p2 * p0
+    if disc < 0:
+        return cap
+    q = -0.5 * (p1 + math.copysign(math.sqrt(disc), p1))
+    r1 = q / p2
+    r2 = p0 / q if q != 0 else r1
+    small, large = min(r1, r2), max(r1, r2)
+    if p2 > 0:
+        return min(large, cap)
+    return min(small, cap) if small >= 0 else cap
+
+
+@nb.njit(cache=True)
+def _quadratic(model, f, k, side):
+    """Coefficients (p2, p1, p0) in y of limit − B_k(y) for row k's lower (0) or upper (1) limit.
+
+    Divided by A_k this is the row's bound on u; for A_k = 0 its sign says whether it holds.
+    """
+    joint = model[5]
+    m = joint.shape[0]
+    if k < m:
+        dq = f[4 * m + k]
+        sign = 1.0 if dq > joint[k, _DEPS] else (-1.0 if dq < -joint[k, _DEPS] else 0.0)
+        c = f[2 * m + k] + joint[k, _FC] * sign
+        lim = joint[k, _TU] if side else joint[k, _TL]
+        w = abs(dq) * joint[k, _W]
+        # lim (1 − w y) − b y² − c − v y
+        return -f[m + k], -lim * w - f[3 * m + k], lim - c
+    j = k - m
+    lim = joint[j, _AU] if side else joint[j, _AL]
+    return -f[5 * m + j], 0.0, lim
+
+
+@nb.njit(cache=True)
+def mvc(model, sigma, f):
+    """The maximum-velocity curve at σ: x_max, kind of the binding limit, its row(s).
+
+    Returns:
+        ``(x_max, kind, row_i, row_j, rest_ok)``; for a torque MVC rows i and j are the rows
+        whose lower and upper bounds on u meet; ``rest_ok`` is False where even x = 0 is
+        infeasible (then rows i, j are the conflicting rows).
+    """
+    fields(model, sigma, f)
+    joint = model[5]
+    m = joint.shape[0]
+    rows = 2 * m if model[7] else m
+    cap, kind, ri = velocity_cap(model, f)
+    rj = -1
+    y = cap
+    worst, wi, wj = 0.0, -1, -1  # largest violation at rest and its rows
+    # scratch after the fields: each row's bounds on u, lower (p2, p1, p0) and upper, and
+    # whether its A is 0
+    q = f[len(f) - 7 * rows:len(f) - rows].reshape((rows, 6))
+    pure = f[len(f) - rows:]
+    for i in range(rows):
+        a_i = f[i] if i < m else f[4 * m + i - m]
+        eps_i = joint[i, _AEPS] if i < m else joint[i - m, _DEPS]
+        lo2, lo1, lo0 = _quadratic(model, f, i, 0)
+        hi2, hi1, hi0 = _quadratic(model, f, i, 1)
+        pure[i] = 0.0
+        if abs(a_i) <= eps_i:
+            pure[i] = 1.0
+            # lower limit − B ≤ 0 and B − upper limit ≤ 0, a condition on y alone
+            for g2, g1, g0 in ((lo2, lo1, lo0), (-hi2, -hi1, -hi0)):
+                if g0 > 1e-12 * (1.0 + abs(g0)) and g0 > worst:
+                    worst, wi, wj = g0, i, i
+                root = _first_root(g2, g1, min(g0, 0.0), y)
+                if root < y:
+                    y, kind, ri, rj = root, TORQUE, i, i
+            continue
+        if a_i < 0:
+            lo2, lo1, lo0, hi2, hi1, hi0 = hi2, hi1, hi0, lo2, lo1, lo0
+        q[i, 0], q[i, 1], q[i, 2] = lo2 / a_i, lo1 / a_i, lo0 / a_i
+        q[i, 3], q[i, 4], q[i, 5] = hi2 / a_i, hi1 / a_i, hi0 / a_i
+    for i in range(rows):
+        if pure[i] > 0:
+            continue
+        for j in range(rows):
+            if j == i or pure[j] > 0:
+                continue
+            g0 = q[i, 2] - q[j, 5]
+            if g0 > 1e-12 * (abs(q[i, 2]) + abs(q[j, 5])) and g0 > worst:
+                worst, wi, wj = g0, i, j
+            root = _first_root(q[i, 0] - q[j, 3], q[i, 1] - q[j, 4], min(g0, 0.0), y)
+            if root < y:
+                y, kind, ri, rj = root, TORQUE, i, j
+    if worst > 0:
+        return 0.0, TORQUE, wi, wj, False
+    return y * y, kind, ri, rj, True
+
+
+@nb.njit(cache=True)
+def mvc_at(model, sigma, f, lo, hi):
+    """x_max at σ clipped to [lo, hi]."""
+    return mvc(model, min(max(sigma, lo), hi), f)[0]
+
+
+@nb.njit(cache=True)
+def on_mvc(model, sigma, f, lo, hi, direction):
+    """(x_max, σ̈ sliding along it, margin) at σ; sliding is admissible while margin ≤ 0.
+
+    Backward (direction < 0) margin = 2α − x_max' with x_max' to the left of σ: B may stay
+    on the MVC; forward margin = x_max' − 2β with x_max' to the right: the motion can
+    follow it. On a torque MVC α = β and x_max' is a one-sided difference; on a velocity
+    limit it is exact.
+    """
+    x, kind, which, _, _ = mvc(model, sigma, f)
+    alpha, beta, _, _, _ = accel_bounds(model, f, x)
+    if kind == TORQUE:  # one-sided difference
+        d = 1e-7
+        a, b = (max(sigma - d, lo), sigma) if direction < 0 else (sigma, min(sigma + d, hi))
+        slope = 0.0
+        if b > a:
+            slope = (mvc_at(model, b, f, lo, hi) - mvc_at(model, a, f, lo, hi)) / (b - a)
+    else:  # x = (limit / g)² with g = q'_k or L_r s_r': x' = −2 x g' / g, exactly
+        m = model[5].shape[0]
+        k = 6 * m + which if kind == PATH_SPEED else 4 * m + which
+        slope = -2.0 * x * field_slope(model, sigma - 1e-13 if direction < 0 else sigma,
+                                       k) / f[k]
+    u = 0.5 * (alpha + beta) if kind == TORQUE else (beta if direction > 0 else alpha)
+    margin = (slope - 2.0 * u) if direction > 0 else (2.0 * u - slope)
+    return x, 0.5 * slope, margin
+
+
+@nb.njit(cache=True)
+def above(model, f, sigma, x):
+    """Whether (σ, x) lies above the MVC (α > β, a zero-inertia row or a velocity cap fails)."""
+    fields(model, sigma, f)
+    cap = velocity_cap(model, f)[0]
+    if x > cap * cap * (1.0 + 1e-13):
+        return True
+    alpha, beta, _, _, bad = accel_bounds(model, f, x)
+    return bad >= 0 or alpha > beta + 1e-12 * (abs(alpha) + abs(beta))
+
+
+@nb.njit(cache=True)
+def grid_mvc(model, sigma):
+    """x_max, its kind and rows, and whether rest is feasible, at each σ of a grid (N,)."""
+    f = scratch(model)
+    n = len(sigma)
+    x, kind = np.empty(n), np.empty(n, dtype=np.int64)
+    rows = np.empty((n, 2), dtype=np.int64)
+    ok = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        x[i], kind[i], rows[i, 0], rows[i, 1], ok[i] = mvc(model, sigma[i], f)
+    return x, kind, rows, ok
+
+
+def row_name(limits, kind: int, row: int) -> str:
+    """Name of the limit that binds the MVC (kind) or of constraint row ``row``."""
+    m = len(limits.torque_lower)
+    if kind == VELOCITY:
+        return f"velocity of {limits.joint_name(row)}"
+    if kind == PATH_SPEED:
+        return f"path speed of robot {row + 1} ({limits.names[row]})"
+    if kind == TORQUE_SPEED:
+        return f"torque–speed line of {limits.joint_name(row)}"
+    if row < 0:
+        return "limits"
+    return (f"torque of {limits.joint_name(row)}" if row < m
+            else f"acceleration of {limits.joint_name(row - m)}")
