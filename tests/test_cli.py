@@ -124,3 +124,24 @@ def test_plan_bad_curve_expression(tmp_path, capsys):
     assert main(["plan", str(f)]) == 2
     err = capsys.readouterr().err
     assert "coordination.curve" in err and "unknown name 'x'" in err
+
+
+def test_verify_and_animate_a_plan_folder(tmp_path, capsys):
+    out_dir = tmp_path / "plan"
+    assert main(["plan", str(demo_scenario_path()), "-o", str(out_dir), "--gridpoints", "300"]) == 0
+    assert main(["verify", str(out_dir)]) == 0
+    assert ": passed" in capsys.readouterr().out
+    csv = out_dir / "trajectory.csv"
+    lines = csv.read_text().splitlines()
+    header = lines[0].split(",")
+    k = header.index("r1_tau1")
+    rows = [line.split(",") for line in lines[1:]]
+    for row in rows:
+        row[k] = repr(float(row[k]) * 1.05)  # tampered: torques of one joint 5% up
+    csv.write_text("\n".join([lines[0]] + [",".join(r) for r in rows]) + "\n")
+    assert main(["verify", str(out_dir)]) == 1
+    err = capsys.readouterr().err
+    assert "verification failed" in err and "torque" in err
+    assert main(["animate", str(out_dir), "-o", str(tmp_path / "a.gif")]) == 0
+    assert (tmp_path / "a.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")
+    assert main(["verify", str(tmp_path / "nothing-here")]) == 2

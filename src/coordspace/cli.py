@@ -7,28 +7,18 @@ with code 2; anything else escaping is a bug and shows its traceback.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
-import numpy as np
-
 from coordspace import __version__
+from coordspace import cli_outputs as outputs
 from coordspace.exceptions import CoordspaceError
 
 __all__ = ["main"]
 
 EXIT_USER_ERROR = 2
-
-
-def _save_figure(fig, target: Path) -> Path:
-    from coordspace.io.atomic import atomic_path
-
-    with atomic_path(target) as tmp:
-        fig.savefig(tmp, dpi=130, bbox_inches="tight")
-    return target
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
@@ -41,88 +31,6 @@ def _cmd_check(args: argparse.Namespace) -> int:
     return 0
 
 
-def _map_report(cmap) -> list[str]:
-    """Lines describing a mapped coordination space."""
-    from coordspace.cspace.certify import COLLIDING, FREE, UNCERTAIN
-
-    dmap, cert = cmap.distance_map, cmap.certificate
-    names = cmap.space.names
-    i, j = np.unravel_index(int(np.argmin(dmap.distance)), dmap.distance.shape)
-    l1, l2 = dmap.link_pair(i, j)
-    n_cells = cert.status.size
-    lines = [
-        f"coordination space: {len(dmap.s1)} × {len(dmap.s2)} grid, safety margin "
-        f"{dmap.safety_margin * 1000:g} mm, map {cmap.seconds[0] * 1000:.1f} ms, "
-        f"certification {cmap.seconds[1] * 1000:.1f} ms",
-        f"  collision region: {dmap.collision_fraction * 100:.2f}% of CS (sampled); cells "
-        f"certified free {cert.count(FREE) / n_cells * 100:.2f}%, colliding "
-        f"{cert.count(COLLIDING) / n_cells * 100:.2f}%, uncertain "
-        f"{cert.count(UNCERTAIN) / n_cells * 100:.3f}% (refined to {cert.tolerance:g})",
-        f"  minimum distance: {dmap.min_distance * 1000:.2f} mm at s1 = {dmap.s1[i]:.4f}, "
-        f"s2 = {dmap.s2[j]:.4f} (link {l1 + 1} of robot 1 ({names[0]}), link {l2 + 1} of "
-        f"robot 2 ({names[1]}))",
-        f"  components: {len(cmap.components)}",
-    ]
-    lines += [f"    {c.describe(names)}" for c in cmap.components]
-    lines.append("  monotone collision-free curve from (0, 0) to (1, 1): "
-                 + ("exists (certified)" if cmap.monotone.exists else "none"))
-    return lines
-
-
-def _gl1(scenario, resolution: int):
-    """The paper's analytic GL1 region, or None (with a note) when it does not apply."""
-    from coordspace.cspace.gl1 import AnalyticMethodError, gl1_region
-
-    try:
-        return gl1_region(scenario, resolution=resolution)
-    except AnalyticMethodError as exc:
-        print(f"  GL1 (the paper's analytic method) does not apply: {exc}")
-        return None
-
-
-def _write_map_outputs(cmap, out: Path, curves: dict, gl1=None) -> list[Path]:
-    """cspace.png, dr_space.png, map.npz (and boundary.png with GL1) into ``out``."""
-    import matplotlib.pyplot as plt
-
-    from coordspace.io.atomic import atomic_path
-    from coordspace.viz.boundary import plot_boundary_curve, plot_gl1_boundaries
-    from coordspace.viz.cspace import plot_cspace, plot_dr_space
-
-    dmap, cert = cmap.distance_map, cmap.certificate
-    out.mkdir(parents=True, exist_ok=True)
-    if cmap.monotone.exists:
-        curves = {**curves, "certified free, widest clearance": cmap.monotone.points}
-    fig, ax = plt.subplots(figsize=(6, 5.5))
-    plot_cspace(dmap, ax=ax, curves=curves, certificate=cert)
-    title, labels = ax.get_title(), (ax.get_xlabel(), ax.get_ylabel())
-    if gl1 is not None:
-        plot_gl1_boundaries(gl1, ax=ax, show_region=False, active_only=True, legend=False)
-        title += "\nthin dashed: the paper's GL1 boundaries (end links, d0 = 0)"
-    ax.set_title(title, fontsize=8)
-    ax.set_xlabel(labels[0])
-    ax.set_ylabel(labels[1])
-    written = [_save_figure(fig, out / "cspace.png")]
-    plt.close(fig)
-    if gl1 is not None and gl1.boundary_curves:
-        curve = next((c for c in gl1.boundary_curves if c.kind == "v=1"), gl1.boundary_curves[0])
-        fig, ax = plt.subplots(figsize=(5.5, 4.5))
-        plot_boundary_curve(curve, ax=ax)
-        written.append(_save_figure(fig, out / "boundary.png"))
-        plt.close(fig)
-    fig = plt.figure(figsize=(7, 5.5))
-    plot_dr_space(dmap, ax=fig.add_subplot(projection="3d"))
-    written.append(_save_figure(fig, out / "dr_space.png"))
-    plt.close(fig)
-    with atomic_path(out / "map.npz") as tmp:
-        np.savez_compressed(tmp, s1=dmap.s1, s2=dmap.s2, distance=dmap.distance,
-                            closest_pair=dmap.closest_pair, n_links=np.array(dmap.n_links),
-                            safety_margin=dmap.safety_margin,
-                            lipschitz=np.array(dmap.lipschitz), cell_status=cert.status,
-                            cell_lower_bound=cert.lower_bound)
-    written.append(out / "map.npz")
-    return written
-
-
 def _cmd_map(args: argparse.Namespace) -> int:
     import matplotlib
 
@@ -132,75 +40,14 @@ def _cmd_map(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario)
     cmap = map_coordination_space(scenario, resolution=args.resolution)
-    print("\n".join(_map_report(cmap)))
-    gl1 = _gl1(scenario, args.resolution)
+    print("\n".join(outputs.map_report(cmap)))
+    gl1 = outputs.gl1_or_none(scenario, args.resolution)
     if gl1 is not None:
         print(f"  GL1 (the paper's analytic method, end links only, d0 = 0): region "
               f"{gl1.area * 100:.2f}% of CS in {gl1.elapsed * 1000:.1f} ms")
-    written = _write_map_outputs(cmap, Path(args.output), {"s2 = s1": lambda x: (x, x)}, gl1)
+    written = outputs.write_map_outputs(cmap, Path(args.output), {"s2 = s1": lambda x: (x, x)}, gl1)
     print("wrote " + ", ".join(str(p) for p in written))
     return 0
-
-
-def _plan_along(scenario, curve, method: str, gridpoints: int):
-    """Certify the curve, time-scale along it, audit: trajectory, audit, saturation, clearance."""
-    from coordspace.cspace import CoordinationSpace, clearance_along
-    from coordspace.exceptions import CurveCollisionError
-    from coordspace.timing import time_scale
-
-    space = CoordinationSpace(scenario)
-    space.check_endpoints()
-    clearance = clearance_along(space, curve)
-    if not clearance.is_clear(scenario.safety_margin):
-        raise CurveCollisionError(curve.label, clearance.sampled_minimum, clearance.lower_bound,
-                                  clearance.s1, clearance.s2,
-                                  (clearance.link1, clearance.link2), scenario.safety_margin)
-    c = scenario.coordination
-    trajectory = time_scale(scenario, curve, method=method, gridpoints=gridpoints,
-                            start_speed=c.start_speed, end_speed=c.end_speed)
-    return trajectory, trajectory.audit(), trajectory.saturation(), clearance
-
-
-def _plan_report(trajectory, audit, saturation, clearance) -> list[str]:
-    return [
-        f"plan along {trajectory.curve}: duration {trajectory.duration:.6f} s "
-        f"(method {trajectory.method}, {len(trajectory.t)} knots)",
-        f"  clearance along the curve: certified ≥ {clearance.lower_bound * 1000:.2f} mm "
-        f"(smallest sampled {clearance.sampled_minimum * 1000:.2f} mm at s1 = "
-        f"{clearance.s1:.4f}, s2 = {clearance.s2:.4f})",
-        f"  {audit}",
-        f"  a torque saturated {saturation.torque_saturated * 100:.1f}% of the time, only a "
-        f"velocity limit active {saturation.velocity_limited * 100:.1f}%, neither "
-        f"{saturation.neither * 100:.1f}% (the paper's claim: one joint always saturated)",
-    ]
-
-
-def _write_plan_outputs(trajectory, audit, saturation, clearance, out: Path, rate: float):
-    import matplotlib.pyplot as plt
-
-    from coordspace.io.exports import summary, write_csv, write_json, write_summary
-    from coordspace.viz.timing import (
-        plot_joint_velocities,
-        plot_path_speeds,
-        plot_phase_plane,
-        plot_torques,
-    )
-
-    out.mkdir(parents=True, exist_ok=True)
-    sampled = trajectory.sample(rate)
-    written = [write_csv(out / "trajectory.csv", sampled),
-               write_json(out / "trajectory.json", sampled),
-               write_summary(out / "summary.json",
-                             summary(trajectory, audit, saturation, clearance, rate_hz=rate))]
-    for name, plot, kwargs in (("torques.png", plot_torques, {"nrows": 2}),
-                               ("joint_velocities.png", plot_joint_velocities, {"nrows": 2}),
-                               ("path_speeds.png", plot_path_speeds, {}),
-                               ("phase_plane.png", plot_phase_plane, {})):
-        fig, axes = plt.subplots(figsize=(7, 5.5 if kwargs else 3.5), sharex=True, **kwargs)
-        plot(trajectory, axes)
-        written.append(_save_figure(fig, out / name))
-        plt.close(fig)
-    return written
 
 
 class _ProgressBar:
@@ -221,37 +68,6 @@ class _ProgressBar:
         sys.stderr.flush()
 
 
-def _auto_plan(scenario, gridpoints: int):
-    """The planner's best coordination, as (trajectory, audit, saturation, clearance), and all."""
-    from coordspace.cspace import clearance_along
-    from coordspace.planning import plan
-
-    planned = plan(scenario, gridpoints=gridpoints, progress=_ProgressBar("planning"))
-    print(planned.table())
-    best = planned.best
-    clearance = clearance_along(planned.coordination_map.space, best.curve)
-    tr = best.trajectory
-    return (tr, tr.audit(), tr.saturation(), clearance), planned
-
-
-def _write_comparison(path: Path, planned) -> Path:
-    import csv
-    import io
-
-    from coordspace.io.atomic import write_text
-
-    buf = io.StringIO()
-    fields = ["method", "makespan_s", "gap_to_lower_bound", "min_clearance_m",
-              "planning_time_s", "note"]
-    writer = csv.DictWriter(buf, fieldnames=fields, lineterminator="\n")
-    writer.writeheader()
-    for row in planned.rows:
-        writer.writerow({k: ("" if isinstance(v, float) and not math.isfinite(v) else v)
-                         for k, v in row.items()})
-    path.parent.mkdir(parents=True, exist_ok=True)
-    return write_text(path, buf.getvalue())
-
-
 def _cmd_plan(args: argparse.Namespace) -> int:
     import matplotlib
 
@@ -263,20 +79,21 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     c = scenario.coordination
     out = Path(args.output)
     if c.curve is None:
-        result, planned = _auto_plan(scenario, args.gridpoints or c.gridpoints)
-        comparison = [_write_comparison(out / "comparison.csv", planned)]
+        result, planned = outputs.auto_plan(scenario, args.gridpoints or c.gridpoints,
+                                             _ProgressBar("planning"))
+        comparison = [outputs.write_comparison(out / "comparison.csv", planned)]
     else:
         curve = CoordinationCurve.from_expression(c.curve)
         method = args.method or c.method
-        result = _plan_along(scenario, curve, method, args.gridpoints or c.gridpoints)
+        result = outputs.plan_along(scenario, curve, method, args.gridpoints or c.gridpoints)
         comparison = []
-    print("\n".join(_plan_report(*result)))
+    print("\n".join(outputs.plan_report(*result)))
     from coordspace.io.atomic import write_text
 
     out.mkdir(parents=True, exist_ok=True)
     # the plan folder carries its scenario, so that it can be verified on its own
     write_text(out / "scenario.yaml", Path(args.scenario).read_text(encoding="utf-8"))
-    written = comparison + _write_plan_outputs(*result, out, args.rate)
+    written = comparison + outputs.write_plan_outputs(*result, out, args.rate)
     print("wrote " + ", ".join(str(p) for p in written))
     return 0
 
@@ -331,7 +148,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     write_text(out / "scenario.yaml", source.read_text(encoding="utf-8"))
     fig, ax = plt.subplots(figsize=(6, 6))
     plot_workspace(scenario, positions=((0.0, 0.0), (1.0, 1.0)), ax=ax)
-    _save_figure(fig, out / "workspace.png")
+    outputs.save_figure(fig, out / "workspace.png")
     plt.close(fig)
     print(f"wrote {out / 'scenario.yaml'} and {out / 'workspace.png'}")
 
@@ -339,7 +156,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     from coordspace.cspace.certify import clearance_along
 
     cmap = map_coordination_space(scenario, resolution=400)
-    print("\n".join(_map_report(cmap)))
+    print("\n".join(outputs.map_report(cmap)))
     curves = {"s2 = s1 (straight)": lambda x: (x, x), "s2 = s1² (the paper's)": lambda x: (x, x**2)}
     for label, curve in curves.items():
         c = clearance_along(cmap.space, curve)
@@ -357,18 +174,18 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     print(f"  the exact map (every link pair, capsule radii, d0 = {scenario.safety_margin:g} m) "
           f"has {cmap.distance_map.collision_fraction * 100:.2f}% of CS in collision: GL1 sees "
           "end-link intersections only")
-    written = _write_map_outputs(cmap, out, curves, _gl1(scenario, 400))
+    written = outputs.write_map_outputs(cmap, out, curves, outputs.gl1_or_none(scenario, 400))
     print("wrote " + ", ".join(str(p) for p in written))
 
     from coordspace.timing import CoordinationCurve
 
-    paper = _plan_along(scenario, CoordinationCurve.from_expression("s1**2"), "auto", 1000)
-    print("\n".join(_plan_report(*paper)))
+    paper = outputs.plan_along(scenario, CoordinationCurve.from_expression("s1**2"), "auto", 1000)
+    print("\n".join(outputs.plan_report(*paper)))
     print("the planner (coordination: auto) beside the paper's s2 = s1²:")
-    result, planned = _auto_plan(scenario, 1000)
-    print("\n".join(_plan_report(*result)))
-    written = [_write_comparison(out / "comparison.csv", planned)]
-    written += _write_plan_outputs(*result, out, 1000.0)
+    result, planned = outputs.auto_plan(scenario, 1000, _ProgressBar("planning"))
+    print("\n".join(outputs.plan_report(*result)))
+    written = [outputs.write_comparison(out / "comparison.csv", planned)]
+    written += outputs.write_plan_outputs(*result, out, 1000.0)
     print("wrote " + ", ".join(str(p) for p in written))
 
     from coordspace.viz.animation import animate_plan_folder, save_animation
