@@ -15,6 +15,7 @@ from coordspace.exceptions import ModelError
 from coordspace.io import demo_scenario_path
 from coordspace.io.exports import write_csv
 from coordspace.timing import CoordinationCurve, time_scale
+from coordspace.verify import PlanFileError
 from coordspace.viz.animation import (
     MAX_FRAMES,
     WriterUnavailableError,
@@ -213,13 +214,13 @@ def test_plan_folder(scenario, trajectories, tmp_path):
     np.testing.assert_allclose(frames.s, direct.s)
     assert anim.scene.cs_point is not None
     (tmp_path / "trajectory.csv").write_text("t,s1\n0,0\n")
-    with pytest.raises(ModelError, match="as written by 'coordspace plan'"):
+    with pytest.raises(PlanFileError, match=r"trajectory\.csv"):
         animate_plan_folder(tmp_path)
     (tmp_path / "trajectory.csv").write_text(header + "\n0,abc\n")
-    with pytest.raises(ModelError, match="rows of numbers"):
+    with pytest.raises(PlanFileError, match="line 2"):
         animate_plan_folder(tmp_path)
     (tmp_path / "trajectory.csv").unlink()
-    with pytest.raises(FileNotFoundError, match=r"no trajectory\.csv"):
+    with pytest.raises(PlanFileError, match="no such file"):
         animate_plan_folder(tmp_path)
 
 

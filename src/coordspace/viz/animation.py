@@ -377,46 +377,6 @@ def _animation(scenario, frames, distance_map, curves, fps, figsize):
     return anim
 
 
-@dataclass(frozen=True)
-class _PlanRobot:
-    name: str
-    s: np.ndarray
-    q: np.ndarray
-
-
-@dataclass(frozen=True)
-class _PlanSample:
-    t: np.ndarray
-    robots: tuple[_PlanRobot, _PlanRobot]
-
-
-def _sample_from_csv(path: Path, scenario: Scenario) -> _PlanSample:
-    """Read a ``trajectory.csv`` of ``coordspace plan``: t, and s and q of each robot."""
-    from coordspace.io.exports import csv_header
-
-    n = tuple(arm.n_joints for arm in scenario.arms)
-    expected = csv_header(n)
-    with open(path, encoding="utf-8") as fh:
-        header = fh.readline().strip().split(",")
-    if header != expected:
-        raise ModelError(str(path), ",".join(header[:6]) + ("…" if len(header) > 6 else ""),
-                         f"must start with the header {','.join(expected[:6])}… of "
-                         f"{len(expected)} columns, as written by 'coordspace plan'")
-    try:
-        table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    except ValueError as exc:
-        raise ModelError(str(path), str(exc), "must hold rows of numbers") from None
-    if len(table) < 1 or table.shape[1] != len(expected) or not np.all(np.isfinite(table)):
-        raise ModelError(str(path), f"{len(table)} rows",
-                         f"must hold rows of {len(expected)} finite numbers")
-    col = {name: k for k, name in enumerate(expected)}
-    robots = tuple(
-        _PlanRobot(task.name, table[:, col[f"s{r}"]],
-                   table[:, [col[f"r{r}_q{j}"] for j in range(1, n[r - 1] + 1)]])
-        for r, task in enumerate(scenario.robots, start=1))
-    return _PlanSample(table[:, 0], robots)
-
-
 def animate_plan_folder(
     directory: str | Path,
     fps: float = 30,
@@ -425,8 +385,9 @@ def animate_plan_folder(
 ):
     """The animation of a plan folder written by ``coordspace plan``.
 
-    Reads ``scenario.yaml`` and ``trajectory.csv``, maps the coordination space at
-    ``resolution`` points per axis and draws the planned (s1, s2) on it.
+    Reads ``scenario.yaml`` and ``trajectory.csv`` (with the verifier's reader, which checks
+    them), maps the coordination space at ``resolution`` points per axis and draws the
+    planned (s1, s2) on it.
 
     Args:
         directory: The plan folder.
@@ -435,23 +396,16 @@ def animate_plan_folder(
         resolution: Grid points per axis of the distance map.
 
     Raises:
-        FileNotFoundError: A file is missing.
-        ModelError: ``trajectory.csv`` does not have the columns of ``coordspace plan``.
+        PlanFileError: A file is missing or malformed (names the file, line and column).
     """
     from coordspace.cspace import CoordinationSpace
-    from coordspace.io import load_scenario
+    from coordspace.verify import load_plan
 
-    directory = Path(directory)
-    for name in ("scenario.yaml", "trajectory.csv"):
-        if not (directory / name).is_file():
-            raise FileNotFoundError(2, f"no {name} in the plan folder (written by 'coordspace "
-                                       "plan')", str(directory / name))
-    scenario = load_scenario(directory / "scenario.yaml")
-    sample = _sample_from_csv(directory / "trajectory.csv", scenario)
-    dmap = CoordinationSpace(scenario).distance_map(resolution)
-    planned = np.column_stack([robot.s for robot in sample.robots])
-    return animate(scenario, sample, distance_map=dmap, curves={"planned curve": planned},
-                   fps=fps, max_frames=max_frames)
+    motion = load_plan(directory)
+    dmap = CoordinationSpace(motion.scenario).distance_map(resolution)
+    planned = np.column_stack([robot.s for robot in motion.robots])
+    return animate(motion.scenario, motion, distance_map=dmap,
+                   curves={"planned curve": planned}, fps=fps, max_frames=max_frames)
 
 
 def _pillow_writer(fps: float):
