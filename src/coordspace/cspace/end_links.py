@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from coordspace.exceptions import CoordspaceError, ModelError
+from coordspace.geometry.intersection import intersection_numerators
 from coordspace.robots.arm import check_link_count
 from coordspace.scenario import Scenario
 
@@ -85,12 +86,7 @@ def end_link_indices(p1, q1, p2, q2) -> tuple[np.ndarray, np.ndarray, np.ndarray
 
     The segments intersect where 0 ≤ u = first/DET ≤ 1 and 0 ≤ v = second/DET ≤ 1.
     """
-    d1, d2, w = q1 - p1, q2 - p2, p2 - p1
-
-    def cross(a, b):
-        return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-    return cross(w, d2), cross(w, d1), cross(d1, d2)
+    return intersection_numerators(p1, q1, p2, q2)
 
 
 def grid_centres(resolution: int | tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:

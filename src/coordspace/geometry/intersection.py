@@ -24,7 +24,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["IntersectionIndices", "intersection_indices", "segments_intersect"]
+__all__ = [
+    "IntersectionIndices",
+    "intersection_indices",
+    "intersection_numerators",
+    "segments_intersect",
+]
 
 
 class IntersectionIndices(NamedTuple):
@@ -57,6 +62,18 @@ def _as_segments(*points: np.ndarray) -> list[np.ndarray]:
     return arrays
 
 
+def intersection_numerators(
+    p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cramer's numerators W × D2, W × D1 and the determinant DET = D1 × D2 [m²].
+
+    u = (W × D2) / DET and v = (W × D1) / DET; arrays of shape (..., 2) broadcast, no
+    checks (the callers' hot loops), no division.
+    """
+    d1, d2, w = q1 - p1, q2 - p2, p2 - p1
+    return _cross(w, d2), _cross(w, d1), _cross(d1, d2)
+
+
 def intersection_indices(
     p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndarray
 ) -> IntersectionIndices:
@@ -75,13 +92,11 @@ def intersection_indices(
     Raises:
         ValueError: When the points are not of shape (..., 2).
     """
-    p1, q1, p2, q2 = _as_segments(p1, q1, p2, q2)
-    d1, d2, w = q1 - p1, q2 - p2, p2 - p1
-    det = _cross(d1, d2)
+    num_u, num_v, det = intersection_numerators(*_as_segments(p1, q1, p2, q2))
     parallel = det == 0.0
     safe = np.where(parallel, 1.0, det)
-    u = np.where(parallel, np.nan, _cross(w, d2) / safe)
-    v = np.where(parallel, np.nan, _cross(w, d1) / safe)
+    u = np.where(parallel, np.nan, num_u / safe)
+    v = np.where(parallel, np.nan, num_v / safe)
     return IntersectionIndices(u, v, det)
 
 
