@@ -145,3 +145,22 @@ def test_verify_and_animate_a_plan_folder(tmp_path, capsys):
     assert main(["animate", str(out_dir), "-o", str(tmp_path / "a.gif")]) == 0
     assert (tmp_path / "a.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")
     assert main(["verify", str(tmp_path / "nothing-here")]) == 2
+
+
+def test_dollar_signs_in_names_are_plain_text(tmp_path):
+    import dataclasses
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from coordspace.io import load_scenario
+    from coordspace.viz import plot_workspace
+
+    sc = dataclasses.replace(load_scenario(demo_scenario_path()), name="cell $A$1 $unclosed")
+    fig, ax = plt.subplots()
+    plot_workspace(sc, ax=ax)
+    fig.savefig(tmp_path / "w.png")  # mathtext would raise on the unclosed '$'
+    assert ax.get_title() == r"cell \$A\$1 \$unclosed"
+    plt.close(fig)

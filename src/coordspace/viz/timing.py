@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from coordspace.viz.workspace import plain_text
+
 __all__ = ["plot_joint_velocities", "plot_path_speeds", "plot_phase_plane", "plot_torques"]
 
 
@@ -32,7 +34,7 @@ def _per_joint(trajectory, axes, quantity: str, lower, upper, unit: str, title: 
                 if np.isfinite(bound):
                     artists.append(ax.axhline(bound, color=line.get_color(), ls="--", lw=0.8))
         ax.set_ylabel(f"{quantity} [{unit}]")
-        ax.set_title(f"{title}: robot {r + 1} ({robot.name})", fontsize=9)
+        ax.set_title(f"{title}: robot {r + 1} ({plain_text(robot.name)})", fontsize=9)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7, loc="upper right")
     axes[-1].set_xlabel("t [s]")
@@ -74,7 +76,7 @@ def plot_path_speeds(trajectory, ax=None):
     artists = []
     for r, robot in enumerate(dense.robots):
         (line,) = ax.plot(dense.t, limits.path_length[r] * robot.ds, lw=1.4,
-                          label=f"robot {r + 1} ({robot.name})")
+                          label=f"robot {r + 1} ({plain_text(robot.name)})")
         artists.append(line)
         if np.isfinite(limits.path_speed[r]):
             artists.append(ax.axhline(limits.path_speed[r], color=line.get_color(), ls="--",

@@ -8,9 +8,14 @@ import numpy as np
 
 from coordspace.scenario import Scenario
 
-__all__ = ["capsule_outline", "plot_arm", "plot_workspace"]
+__all__ = ["capsule_outline", "plain_text", "plot_arm", "plot_workspace"]
 
 ROBOT_COLORS = ("tab:blue", "tab:orange")
+
+
+def plain_text(text: str) -> str:
+    """User text (names) as matplotlib shows it literally: ``$`` would start mathtext."""
+    return str(text).replace("$", r"\$")
 
 
 def capsule_outline(p: np.ndarray, q: np.ndarray, radius: float, n: int = 24) -> np.ndarray:
@@ -63,7 +68,7 @@ def plot_workspace(
         color = ROBOT_COLORS[r]
         path = task.path.position(s)
         artists += ax.plot(path[:, 0], path[:, 1], "--", color=color, lw=1,
-                           label=f"robot {r + 1} ({task.name}) path")
+                           label=f"robot {r + 1} ({plain_text(task.name)}) path")
         artists += ax.plot(*path[0], ">", color=color, ms=7)
         artists += ax.plot(*path[-1], "s", color=color, ms=6)
         for k, pos in enumerate(positions):
@@ -72,7 +77,7 @@ def plot_workspace(
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_title(scenario.name, fontsize=9)
+    ax.set_title(plain_text(scenario.name), fontsize=9)
     ax.legend(loc="best", fontsize=8)
     ax.grid(True, alpha=0.3)
     return artists
