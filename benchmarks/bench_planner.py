@@ -97,7 +97,7 @@ def main() -> int:
     args = parser.parse_args()
     plan(scenarios(1, 1)[0][1])  # compile and warm the caches outside the timings
     rows, times, lb_ratio, base_ratio, compatible = [], [], [], [], []
-    violations, deadlocks, skipped = 0, 0, 0
+    violations, deadlocks, skipped, below_bound, audits_failed = 0, 0, 0, 0, 0
     print(f"{'#':>3} {'kind':<9}{'T_lb s':>8} {'planner':>8} {'straight':>9} {'delay 1':>8} "
           f"{'delay 2':>8} {'diagram':>8} {'time s':>7}  (makespans / T_lb)")
     for i, (kind, sc) in enumerate(scenarios(args.count, args.seed)):
@@ -120,6 +120,8 @@ def main() -> int:
         feasible = [b.makespan for b in result.baselines if b.feasible]
         if any(best > m + 1e-9 for m in feasible):
             violations += 1
+        below_bound += best < lb * (1 - 1e-6)
+        audits_failed += not result.best.trajectory.audit().passed
         lb_ratio.append(best / lb)
         if feasible:
             base_ratio.append(best / min(feasible))
@@ -143,6 +145,8 @@ def main() -> int:
         print(f"planner / best baseline: median {statistics.median(base_ratio):.4f}, "
               f"worst {max(base_ratio):.4f}")
     print(f"planning time: median {statistics.median(times):.3f} s, worst {max(times):.3f} s")
+    print(f"planned makespans below T_lb: {below_bound}; planned trajectories failing the "
+          f"continuous-time audit: {audits_failed}")
     comp = max(compatible) if compatible else float("nan")
     print(f"targets: planner <= every baseline on every instance: "
           f"{'ok' if violations == 0 else f'MISSED on {violations}'}; <= 1.01 T_lb where the "

@@ -156,17 +156,18 @@ def main() -> int:
     except ImportError:  # pragma: no cover
         print("integration method not available")
         return 0 if ok else 1
-    grids = (1000, 2000, 4000, 8000)
+    # reference: reachability on grids doubling to N = 16000, Richardson-extrapolated with
+    # the convergence order estimated from the last three (it is not a clean 2)
+    grids = (2000, 4000, 8000, 16000)
     durs = [solve_reachability(linear_constraints(system.evaluate(np.linspace(0, 1, n)),
-                                                  system.limits), scheme="collocation").duration
-            for n in grids]
-    # second-order extrapolation over the last three grids
-    r1 = (4 * durs[2] - durs[1]) / 3
-    r2 = (4 * durs[3] - durs[2]) / 3
-    reference = (4 * r2 - r1) / 3 if abs(r2 - r1) > 0 else r2
+                                                  system.limits)).duration for n in grids]
+    d1, d2 = np.diff(durs)[-2], np.diff(durs)[-1]
+    order = float(np.log2(d1 / d2)) if d1 * d2 > 0 else 2.0
+    reference = durs[-1] + d2 / (2**order - 1)
     t_int, t_med, sol = best_of(lambda: solve_integration(system), 5)
     err = abs(sol.duration - reference) / reference
-    print(f"integration: T = {sol.duration:.10f} s, Richardson reference {reference:.10f} s, "
+    print(f"integration: T = {sol.duration:.10f} s, Richardson reference {reference:.10f} s "
+          f"(estimated order {order:.2f}), "
           f"relative error {err:.1e} (target 1e-6: {'ok' if err <= 1e-6 else 'MISSED'}), "
           f"{t_int * 1e3:.2f} ms best, {t_med * 1e3:.2f} ms median "
           f"(target 5 ms: {'ok' if t_int <= 5e-3 else 'MISSED'})")

@@ -39,7 +39,8 @@ def _cmd_map(args: argparse.Namespace) -> int:
     from coordspace.io import load_scenario
 
     scenario = load_scenario(args.scenario)
-    cmap = map_coordination_space(scenario, resolution=args.resolution)
+    cmap = map_coordination_space(scenario, resolution=args.resolution,
+                                  progress=_ProgressBar("mapping"))
     print("\n".join(outputs.map_report(cmap)))
     gl1 = outputs.gl1_or_none(scenario, args.resolution)
     if gl1 is not None:

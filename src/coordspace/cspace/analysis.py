@@ -40,7 +40,7 @@ class CoordinationMap:
 
 
 def map_coordination_space(
-    scenario: Scenario, resolution: int = 400, tolerance: float = 1e-3
+    scenario: Scenario, resolution: int = 400, tolerance: float = 1e-3, progress=None
 ) -> CoordinationMap:
     """Map d(s1, s2) on a grid, certify its cells and analyse the collision region.
 
@@ -48,12 +48,18 @@ def map_coordination_space(
         scenario: The scenario.
         resolution: Grid points per axis.
         tolerance: Smallest cell size in s that certification refines to.
+        progress: Called with (fraction done, message), if given.
     """
+    report = progress or (lambda fraction, message: None)
+    report(0.0, "distance map")
     space = CoordinationSpace(scenario)
     t0 = time.perf_counter()
     dmap = space.distance_map(resolution)
     t1 = time.perf_counter()
+    report(0.5, "certifying cells")
     cert = certify_cells(space, dmap, tolerance=tolerance)
     t2 = time.perf_counter()
+    report(0.9, "components")
     comps = tuple(collision_components(dmap, cert))
+    report(1.0, "done")
     return CoordinationMap(space, dmap, cert, comps, monotone_path(dmap, cert), (t1 - t0, t2 - t1))
