@@ -67,8 +67,9 @@ def test_map_writes_figures_and_prints_the_analysis(tmp_path, capsys):
     out_dir = tmp_path / "map"
     assert main(["map", str(demo_scenario_path()), "-o", str(out_dir), "--resolution", "120"]) == 0
     out = capsys.readouterr().out
-    for text in ("120 × 120 grid", "collision region:", "minimum distance: -5", "components: 1",
-                 "monotone collision-free curve from (0, 0) to (1, 1): exists", "GL1"):
+    for text in ("grid 120 × 120", "collision region d ≤ d0:", "minimum distance -5",
+                 "1 component(s)", "monotone collision-free curve from (0, 0) to (1, 1): exists",
+                 "GL1"):
         assert text in out
     for name in ("cspace.png", "dr_space.png", "boundary.png"):
         assert (out_dir / name).read_bytes().startswith(b"\x89PNG")

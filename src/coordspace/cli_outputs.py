@@ -35,31 +35,9 @@ def save_figure(fig, target: Path) -> Path:
 
 
 def map_report(cmap) -> list[str]:
-    """Lines describing a mapped coordination space."""
-    from coordspace.cspace.certify import COLLIDING, FREE, UNCERTAIN
-
-    dmap, cert = cmap.distance_map, cmap.certificate
-    names = cmap.space.names
-    i, j = np.unravel_index(int(np.argmin(dmap.distance)), dmap.distance.shape)
-    l1, l2 = dmap.link_pair(i, j)
-    n_cells = cert.status.size
-    lines = [
-        f"coordination space: {len(dmap.s1)} × {len(dmap.s2)} grid, safety margin "
-        f"{dmap.safety_margin * 1000:g} mm, map {cmap.seconds[0] * 1000:.1f} ms, "
-        f"certification {cmap.seconds[1] * 1000:.1f} ms",
-        f"  collision region: {dmap.collision_fraction * 100:.2f}% of CS (sampled); cells "
-        f"certified free {cert.count(FREE) / n_cells * 100:.2f}%, colliding "
-        f"{cert.count(COLLIDING) / n_cells * 100:.2f}%, uncertain "
-        f"{cert.count(UNCERTAIN) / n_cells * 100:.3f}% (refined to {cert.tolerance:g})",
-        f"  minimum distance: {dmap.min_distance * 1000:.2f} mm at s1 = {dmap.s1[i]:.4f}, "
-        f"s2 = {dmap.s2[j]:.4f} (link {l1 + 1} of robot 1 ({names[0]}), link {l2 + 1} of "
-        f"robot 2 ({names[1]}))",
-        f"  components: {len(cmap.components)}",
-    ]
-    lines += [f"    {c.describe(names)}" for c in cmap.components]
-    lines.append("  monotone collision-free curve from (0, 0) to (1, 1): "
-                 + ("exists (certified)" if cmap.monotone.exists else "none"))
-    return lines
+    """Lines describing a mapped coordination space, as the CLI prints them."""
+    head, *rest = cmap.summary()
+    return [f"coordination space: {head}"] + [f"  {line}" for line in rest]
 
 
 def gl1_or_none(scenario, resolution: int):

@@ -5,7 +5,9 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from coordspace.cspace.certify import CellCertificate, certify_cells
+import numpy as np
+
+from coordspace.cspace.certify import COLLIDING, FREE, UNCERTAIN, CellCertificate, certify_cells
 from coordspace.cspace.regions import (
     CollisionComponent,
     MonotonePath,
@@ -37,6 +39,31 @@ class CoordinationMap:
     components: tuple[CollisionComponent, ...]
     monotone: MonotonePath
     seconds: tuple[float, float]
+
+    def summary(self) -> list[str]:
+        """Lines describing the map: grid, region, certified cells, minimum, components."""
+        dmap, cert = self.distance_map, self.certificate
+        names = self.space.names
+        i, j = np.unravel_index(int(np.argmin(dmap.distance)), dmap.distance.shape)
+        l1, l2 = dmap.link_pair(i, j)
+        n = cert.status.size
+        lines = [
+            f"grid {len(dmap.s1)} × {len(dmap.s2)}, safety margin d0 = "
+            f"{dmap.safety_margin * 1000:g} mm; map {self.seconds[0] * 1000:.1f} ms, "
+            f"certification {self.seconds[1] * 1000:.1f} ms",
+            f"collision region d ≤ d0: {dmap.collision_fraction * 100:.2f}% of CS (sampled)",
+            f"cells certified free {cert.count(FREE) / n * 100:.2f}%, colliding "
+            f"{cert.count(COLLIDING) / n * 100:.2f}%, uncertain "
+            f"{cert.count(UNCERTAIN) / n * 100:.3f}% (refined to {cert.tolerance:g})",
+            f"minimum distance {dmap.min_distance * 1000:.2f} mm at s1 = {dmap.s1[i]:.4f}, "
+            f"s2 = {dmap.s2[j]:.4f} (link {l1 + 1} of robot 1 ({names[0]}), link {l2 + 1} of "
+            f"robot 2 ({names[1]}))",
+            f"{len(self.components)} component(s) of cells not certified free",
+        ]
+        lines += [c.describe(names) for c in self.components]
+        lines.append("a monotone collision-free curve from (0, 0) to (1, 1): "
+                     + ("exists (certified)" if self.monotone.exists else "none"))
+        return lines
 
 
 def map_coordination_space(

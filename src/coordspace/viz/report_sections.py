@@ -137,33 +137,6 @@ def animation_section(gif: bytes | None) -> str:
         "distance, and (right) the point (s1(t), s2(t)) in the coordination space.", "wide"))
 
 
-def _map_lines(cmap) -> list[str]:
-    from coordspace.cspace.certify import COLLIDING, FREE, UNCERTAIN
-
-    dmap, cert = cmap.distance_map, cmap.certificate
-    names = cmap.space.names
-    i, j = np.unravel_index(int(np.argmin(dmap.distance)), dmap.distance.shape)
-    l1, l2 = dmap.link_pair(i, j)
-    n = cert.status.size
-    lines = [
-        f"grid {len(dmap.s1)} × {len(dmap.s2)}, safety margin d0 = "
-        f"{dmap.safety_margin * 1000:g} mm; map {cmap.seconds[0] * 1000:.1f} ms, "
-        f"certification {cmap.seconds[1] * 1000:.1f} ms",
-        f"collision region d ≤ d0: {dmap.collision_fraction * 100:.2f} % of CS (sampled)",
-        f"cells certified free {cert.count(FREE) / n * 100:.2f} %, colliding "
-        f"{cert.count(COLLIDING) / n * 100:.2f} %, uncertain "
-        f"{cert.count(UNCERTAIN) / n * 100:.3f} % (refined to {cert.tolerance:g})",
-        f"minimum distance {dmap.min_distance * 1000:.2f} mm at s1 = {dmap.s1[i]:.4f}, s2 = "
-        f"{dmap.s2[j]:.4f} (link {l1 + 1} of robot 1 ({names[0]}), link {l2 + 1} of robot 2 "
-        f"({names[1]}))",
-        f"{len(cmap.components)} component(s) of cells not certified free",
-    ]
-    lines += [c.describe(names) for c in cmap.components]
-    lines.append("a monotone certified-free curve from (0, 0) to (1, 1) "
-                 + ("exists" if cmap.monotone.exists else "does not exist"))
-    return lines
-
-
 def coordination_section(cmap, curves: Mapping | None) -> str:
     """The CS map with the chosen curve and the baselines, and its figures."""
     from coordspace.viz.cspace import plot_cspace
@@ -181,7 +154,7 @@ def coordination_section(cmap, curves: Mapping | None) -> str:
                + ("Curves: " + "; ".join(curves) + "." if curves else ""))
     return section("cspace", "Coordination space",
                    _img(uri, "coordination space with the curves", caption)
-                   + _list(_map_lines(cmap)))
+                   + _list(cmap.summary()))
 
 
 def _cell(row, key: str):
