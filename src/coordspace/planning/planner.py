@@ -219,7 +219,12 @@ def plan(
     feasible = [c for c in tried if c.feasible and c.trajectory is not None]
     if not feasible:
         raise CoordspaceError("no candidate coordination could be certified and time-scaled")
-    best = min(feasible, key=lambda c: c.makespan)
+    # the fastest candidate whose trajectory passes the continuous-time audit (audited
+    # lazily: usually only the first one is)
+    best = next((c for c in sorted(feasible, key=lambda c: c.makespan)
+                 if c.trajectory.audit().passed), None)
+    if best is None:
+        raise CoordspaceError("no candidate trajectory passes the continuous-time audit")
     total = time.perf_counter() - t_start
     best = PlanCandidate("planner", best.makespan, best.clearance, total, best.curve,
                          best.trajectory, best.note)

@@ -98,7 +98,7 @@ def _excess(dense: LinearConstraints, stage: np.ndarray, sol: PhaseSolution):
     return out_hi, out_lo, out_v, max(float(rel.max(initial=0)), float(rel_v.max(initial=0)))
 
 
-def _continuous_reachability(system, cons, s, x0, x1, scheme, per_stage=10, iterations=8):
+def _continuous_reachability(system, cons, s, x0, x1, scheme, per_stage=10, iterations=16):
     from coordspace.timing.reachability import solve_reachability
 
     pts, stage = _stage_points(cons.sigma, per_stage)
