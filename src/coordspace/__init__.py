@@ -3,10 +3,15 @@
 The public API is flat: ``from coordspace import PlanarArm, CartesianPath, load_scenario``.
 """
 
+from coordspace.cspace import CoordinationSpace, clearance_along, map_coordination_space
 from coordspace.exceptions import (
     CoordspaceError,
+    CurveCollisionError,
+    CurveError,
+    EndpointCollisionError,
     JointLimitError,
     ModelError,
+    NoCoordinationError,
     PathError,
     ScenarioError,
     SingularityError,
@@ -24,8 +29,11 @@ from coordspace.paths import (
     Line,
     PathSample,
 )
+from coordspace.planning import PlanResult, plan
 from coordspace.robots import Link, PlanarArm, scara
 from coordspace.scenario import Coordination, RobotTask, Scenario
+from coordspace.timing import CoordinationCurve, InfeasibleError, Trajectory, time_scale
+from coordspace.verify import verify_plan
 
 __version__ = "0.1.0"
 
@@ -34,7 +42,13 @@ __all__ = [
     "ArmPath",
     "CartesianPath",
     "Coordination",
+    "CoordinationCurve",
+    "CoordinationSpace",
     "CoordspaceError",
+    "CurveCollisionError",
+    "CurveError",
+    "EndpointCollisionError",
+    "InfeasibleError",
     "JointLimitError",
     "JointLimitViolation",
     "JointPath",
@@ -43,17 +57,25 @@ __all__ = [
     "Line",
     "Link",
     "ModelError",
+    "NoCoordinationError",
     "PathError",
     "PathSample",
+    "PlanResult",
     "PlanarArm",
     "RobotTask",
     "Scenario",
     "ScenarioError",
     "SingularityError",
+    "Trajectory",
     "UnreachableError",
     "__version__",
+    "clearance_along",
     "demo_scenario_path",
     "load_scenario",
+    "map_coordination_space",
+    "plan",
     "scara",
     "scenario_from_dict",
+    "time_scale",
+    "verify_plan",
 ]
