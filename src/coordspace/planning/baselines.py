@@ -19,18 +19,7 @@ from coordspace.planning.motion import MotionCurve
 from coordspace.planning.solo import SoloMotion
 from coordspace.timing import CoordinationCurve
 
-__all__ = ["curve_of_motions", "diagram_path", "least_delay", "smooth_monotone"]
-
-
-def curve_of_motions(s1: np.ndarray, s2: np.ndarray) -> CoordinationCurve:
-    """A monotone spline through the CS points (s1[k], s2[k]) (made monotone, deduplicated)."""
-    pts = np.column_stack((np.maximum.accumulate(np.clip(s1, 0, 1)),
-                           np.maximum.accumulate(np.clip(s2, 0, 1))))
-    pts[0], pts[-1] = (0.0, 0.0), (1.0, 1.0)
-    keep = np.concatenate(([True], np.any(np.diff(pts, axis=0) > 1e-9, axis=1)))
-    pts = pts[keep]
-    pts[-1] = (1.0, 1.0)
-    return CoordinationCurve.from_spline(pts)
+__all__ = ["diagram_path", "least_delay", "smooth_monotone"]
 
 
 def least_delay(space: CoordinationSpace, solos: tuple[SoloMotion, SoloMotion],

@@ -64,22 +64,6 @@ class SoloMotion:
         """T_r* [s]."""
         return self.trajectory.duration
 
-    def s_at(self, t: np.ndarray) -> np.ndarray:
-        """The robot's path parameter at times ``t`` [s]: 0 before 0, 1 after arriving.
-
-        Evaluated from the time scaling's knots (constant σ̈ per stage), without the
-        dynamics, so that it is cheap.
-        """
-        t = np.asarray(t, dtype=float)
-        sol = self.trajectory.solution
-        tk, sk, xk = self.trajectory.t, sol.sigma, np.maximum(sol.x, 0.0)
-        u = np.diff(xk) / (2 * np.diff(sk))
-        tc = np.clip(t, 0.0, tk[-1])
-        k = np.clip(np.searchsorted(tk, tc, side="right") - 1, 0, len(u) - 1)
-        tau = tc - tk[k]
-        s = sk[k] + np.sqrt(xk[k]) * tau + 0.5 * u[k] * tau**2
-        return np.clip(np.where(t >= tk[-1], 1.0, s), 0.0, 1.0)
-
 
 def solo_motions(scenario: Scenario, gridpoints: int = 1000) -> tuple[SoloMotion, SoloMotion]:
     """Both robots' solo time-optimal motions along their paths, rest to rest.
