@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass, field
 
 from coordspace.exceptions import ModelError
+from coordspace.paths.blends import BlendedPath
 from coordspace.paths.cartesian import CartesianPath
 from coordspace.paths.joint import SINGULARITY_TOLERANCE, JointPath
 from coordspace.robots.arm import PlanarArm
@@ -24,21 +25,28 @@ class RobotTask:
 
     Attributes:
         arm: The arm (its ``name`` names the robot in every output).
-        path: The end-effector path.
+        path: The end-effector path (with its corners blended, when ``blended`` is given).
         path_speed_limit: Largest end-effector speed along the path [m/s], or None.
         singularity_tolerance: Smallest admissible |sin θ2| along the path.
+        blended: The record of the corner blends that made ``path`` (``blended.path`` is
+            ``path``), or None when the corners are not blended.
     """
 
     arm: PlanarArm
     path: CartesianPath
     path_speed_limit: float | None = None
     singularity_tolerance: float = SINGULARITY_TOLERANCE
+    blended: BlendedPath | None = None
     _joint_path: list = field(default_factory=list, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         v = self.path_speed_limit
         if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
             raise ModelError("path_speed_limit", v, "must be > 0 [m/s]")
+        if self.blended is not None and self.blended.path != self.path:
+            other = f"blends of another path ({self.blended.path.length:.6g} m long)"
+            raise ModelError("blended", other,
+                             "must record the blends that made path (blended.path == path)")
 
     @property
     def name(self) -> str:

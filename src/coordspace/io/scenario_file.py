@@ -25,6 +25,7 @@ from coordspace.exceptions import (
     SingularityError,
     UnreachableError,
 )
+from coordspace.paths.blends import Blend, BlendedPath, blend_corners
 from coordspace.paths.cartesian import CartesianPath
 from coordspace.paths.joint import SINGULARITY_TOLERANCE
 from coordspace.robots.arm import Link, PlanarArm
@@ -39,7 +40,7 @@ _ROBOT_KEYS = (
     "joint_acceleration_limits", "no_load_speeds",
 )
 _LINK_KEYS = ("length", "mass", "com", "inertia", "radius")
-_PATH_KEYS = ("waypoints", "start", "moves")
+_PATH_KEYS = ("waypoints", "start", "moves", "blend_radius")
 _COORD_KEYS = ("curve", "method", "gridpoints", "start_speed", "end_speed")
 _METHODS = ("auto", "reachability", "integration", "dynamic_programming")
 _MISSING = object()
@@ -136,8 +137,58 @@ def _model_error(exc: ModelError, prefix: str, source: str | None) -> ScenarioEr
     return ScenarioError(f"{prefix}.{exc.field}", exc.value, exc.expected, source)
 
 
-def _read_path(data: object, where: str, source: str | None) -> CartesianPath:
+def _blend_radius(r: _Reader) -> float:
+    """``path.blend_radius`` [m]: a finite number ≥ 0 (0, the default, keeps the corners)."""
+    field, value = r.path("blend_radius"), r.get("blend_radius", 0.0)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise r.error(field, value, "must be a number [m] (the corner blend radius)")
+    if not math.isfinite(value):
+        raise r.error(field, value, "must be a finite number [m] ≥ 0")
+    if value < 0:
+        raise r.error(field, value, "must be ≥ 0 [m] (0 keeps the corners, where the robot stops)")
+    return float(value)
+
+
+def _read_path(data: object, where: str,
+               source: str | None) -> tuple[CartesianPath, BlendedPath | None]:
+    """The path (blended when ``blend_radius`` > 0) and the record of its blends, if any."""
     r = _Reader(data, where, _PATH_KEYS, source)
+    path = _read_plain_path(r, where, source)
+    radius = _blend_radius(r)
+    if radius == 0.0:
+        return path, None
+    try:
+        blended = blend_corners(path, radius)
+    except PathError as exc:
+        field = r.path("blend_radius")
+        raise ScenarioError(field, radius, "", source, message=f"{field}: {exc}") from None
+    return blended.path, blended
+
+
+def _corner_name(blend: Blend, where: str, data: dict) -> str:
+    """The corner of a blend in the scenario's own terms, e.g. ``waypoints[1] [0.6, 0.1]``."""
+    point = f"[{blend.point[0]:.6g}, {blend.point[1]:.6g}]"
+    if "waypoints" in data:
+        return f"the corner at {where}.waypoints[{blend.index}] {point}"
+    return f"the corner at the end of {where}.moves[{blend.index - 1}] {point}"
+
+
+def _in_blend(exc: UnreachableError | SingularityError, blended: BlendedPath | None,
+              where: str, data: dict) -> str | None:
+    """The explanation of a reach or singularity failure inside a blend arc, if it is one."""
+    if blended is None or exc.s is None:
+        return None
+    blend = blended.blend_containing(exc.s)
+    if blend is None:
+        return None
+    clipped = " (clipped)" if blend.clipped else ""
+    return (f"s = {exc.s:.6g} lies on the blend of {_corner_name(blend, where, data)}, an arc "
+            f"of radius {blend.effective_radius:.6g} m{clipped} for s in "
+            f"[{blend.s_start:.6g}, {blend.s_end:.6g}]; use a smaller blend_radius")
+
+
+def _read_plain_path(r: _Reader, where: str, source: str | None) -> CartesianPath:
+    data = r.data
     has_wp, has_moves = "waypoints" in r.data, "moves" in r.data
     if has_wp == has_moves:
         raise ScenarioError(where, data, "needs either 'waypoints' or 'start' with 'moves'", source)
@@ -218,8 +269,9 @@ def _read_robot(data: object, i: int, gravity: float, tolerance: float,
     except ModelError as exc:
         raise _model_error(exc, where, source) from None
     speed = r.number("path_speed_limit", None, low=0, strict=True)
-    path = _read_path(r.get("path"), r.path("path"), source)
-    task = RobotTask(arm=arm, path=path, path_speed_limit=speed, singularity_tolerance=tolerance)
+    path, blended = _read_path(r.get("path"), r.path("path"), source)
+    task = RobotTask(arm=arm, path=path, path_speed_limit=speed, singularity_tolerance=tolerance,
+                     blended=blended)
     if arm.n_joints != 2:
         raise r.error(r.path("links"), len(links),
                       "must have exactly 2 links for an end-effector path (analytic IK)")
@@ -227,7 +279,12 @@ def _read_robot(data: object, i: int, gravity: float, tolerance: float,
         task.joint_path  # noqa: B018 - validates reach, singularity and joint limits
     except (UnreachableError, SingularityError, JointLimitError) as exc:
         prefix = f"{source}: " if source else ""
-        exc.args = (f"{prefix}{r.path('path')}: {exc}",)
+        blend = (None if isinstance(exc, JointLimitError)
+                 else _in_blend(exc, blended, r.path("path"), r.data["path"]))
+        if blend is None:
+            exc.args = (f"{prefix}{r.path('path')}: {exc}",)
+        else:
+            exc.args = (f"{prefix}{r.path('path')}.blend_radius: {exc}; {blend}",)
         raise
     return task
 

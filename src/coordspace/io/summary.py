@@ -6,13 +6,43 @@ import math
 
 import numpy as np
 
+from coordspace.paths.blends import Blend, BlendedPath
 from coordspace.scenario import RobotTask, Scenario
 
-__all__ = ["robot_summary", "scenario_summary"]
+__all__ = ["blend_summary", "robot_summary", "scenario_summary"]
 
 
 def _fmt_s(values: np.ndarray) -> str:
     return ", ".join(f"{v:.4f}" for v in values) if len(values) else "none"
+
+
+def _pt(point: tuple[float, float]) -> str:
+    return f"({point[0]:.4f}, {point[1]:.4f}) m"
+
+
+def blend_summary(blended: BlendedPath) -> list[str]:
+    """Lines describing the corner blends of a path: one per blend and per kept corner.
+
+    A corner is named by its point k of the original path: waypoint k, or the end of move k − 1.
+    """
+    count = len(blended.blends)
+    lines = [f"  blends (blend_radius {blended.radius:g} m): "
+             f"{count if count else 'none, the path has no corners to blend'}"]
+    items = sorted([*blended.blends, *blended.kept], key=lambda item: item.index)
+    for item in items:
+        head = (f"    corner at point {item.index} {_pt(item.point)}, "
+                f"turn {math.degrees(abs(item.turn_angle)):.1f}°: ")
+        if isinstance(item, Blend):
+            radius = f"radius {item.effective_radius:.4f} m"
+            if item.clipped:
+                radius = (f"radius clipped to {item.effective_radius:.4f} m (at most half of "
+                          "each adjacent piece)")
+            lines.append(f"{head}{radius}, arc for s = {item.s_start:.4f} to {item.s_end:.4f}, "
+                         f"passing {item.deviation * 1000:.2f} mm from the corner")
+        else:
+            lines.append(f"{head}kept as a corner at s = {item.s:.4f}, the robot stops there "
+                         f"({item.reason})")
+    return lines
 
 
 def robot_summary(index: int, task: RobotTask) -> list[str]:
@@ -25,6 +55,10 @@ def robot_summary(index: int, task: RobotTask) -> list[str]:
         f"{arm.base[1]:g}) m, base angle {arm.base_angle:g} rad, elbow {arm.elbow}",
         f"  path: {len(task.path.pieces)} piece(s), length {task.path.length:.4f} m, "
         f"corners at s = {_fmt_s(jp.corners)}",
+    ]
+    if task.blended is not None:
+        lines += blend_summary(task.blended)
+    lines += [
         f"  reach margin: {jp.reach_margin:.4f} m (reachable {inner:g} m ≤ r ≤ {outer:g} m)",
         f"  singularity margin: min |sin θ2| = {margin:.4f} at s = {s_margin:.4f}",
     ]

@@ -1,5 +1,6 @@
-"""Cartesian paths (lines, arcs) by normalised arc length, and joint paths of one arm."""
+"""Cartesian paths (lines, arcs, corner blends) by normalised arc length, and joint paths."""
 
+from coordspace.paths.blends import Blend, BlendedPath, KeptCorner, blend_corners
 from coordspace.paths.cartesian import CartesianPath, PathSample
 from coordspace.paths.joint import (
     ArmPath,
@@ -13,11 +14,15 @@ from coordspace.paths.pieces import Arc, Line
 __all__ = [
     "Arc",
     "ArmPath",
+    "Blend",
+    "BlendedPath",
     "CartesianPath",
     "JointLimitViolation",
     "JointPath",
     "JointPathSample",
     "JointSpacePath",
+    "KeptCorner",
     "Line",
     "PathSample",
+    "blend_corners",
 ]

@@ -17,11 +17,15 @@ import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from coordspace.exceptions import PathError
 from coordspace.paths.pieces import Arc, Line, Piece
+
+if TYPE_CHECKING:
+    from coordspace.paths.blends import BlendedPath
 
 __all__ = ["CartesianPath", "PathSample"]
 
@@ -126,6 +130,20 @@ class CartesianPath:
                 raise PathError(f"move {k}: unknown kind {kind!r}, expected 'line' or 'arc'")
             here = to
         return cls(tuple(pieces))
+
+    def with_blends(self, radius: float) -> BlendedPath:
+        """This path with each corner replaced by a tangent arc of ``radius`` [m].
+
+        Each arc consumes at most half of each adjacent piece (its radius is reduced where
+        needed); reversals stay corners. See :func:`coordspace.paths.blends.blend_corners`.
+
+        Returns:
+            A :class:`~coordspace.paths.blends.BlendedPath`: the new path and one record per
+            blend.
+        """
+        from coordspace.paths.blends import blend_corners
+
+        return blend_corners(self, radius)
 
     # ---------------------------------------------------------------- properties
     @property

@@ -1,0 +1,390 @@
+r"""Corner blends (zones): each corner of a path replaced by a tangent circular arc.
+
+At a corner of a :class:`~coordspace.paths.CartesianPath` the tangent turns by φ, so θ′(s)
+jumps and the robot must stop there. A blend of radius r replaces the corner by the arc of
+radius r tangent to both adjacent pieces, so that the tangent is continuous and the robot
+passes without stopping. Between two lines the arc touches each line at the distance
+
+.. math::
+
+    t = r \tan(|\varphi| / 2)
+
+from the corner and passes at r (1 / cos(φ/2) − 1) from it. Next to an arc piece the centre
+of the blend is the intersection of the two pieces offset by r towards the inside of the turn
+(offset line ∩ offset circle, or two offset circles), in closed form.
+
+**Clipping.** A blend consumes at most half of each adjacent piece, measured along it (for two
+lines: t ≤ half of the shorter segment), so that the blends of neighbouring corners never
+overlap. Where the requested radius would consume more (or next to an arc, where no tangent
+arc of that radius exists), the radius is reduced to the largest one that fits; the
+:class:`Blend` records the effective radius and that it was clipped.
+
+**Reversals.** A turn of π (within 1e-9 rad) has no tangent arc: it stays a corner (a stop),
+recorded as a :class:`KeptCorner`.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+
+import numpy as np
+
+from coordspace.exceptions import PathError
+from coordspace.paths.cartesian import CORNER_ANGLE, CartesianPath
+from coordspace.paths.pieces import Arc, Line, Piece
+
+__all__ = ["REVERSAL_TOLERANCE", "Blend", "BlendedPath", "KeptCorner", "blend_corners"]
+
+#: A turn within this angle [rad] of π is a reversal, which cannot be blended.
+REVERSAL_TOLERANCE = 1e-9
+_TANGENT_TOLERANCE = 1e-9  # [rad] tangency check of a candidate blend
+_SCAN = 64  # radii tried from 0 to the requested one before bisecting to the largest that fits
+
+
+@dataclass(frozen=True)
+class Blend:
+    """One corner replaced by a tangent circular arc.
+
+    Attributes:
+        index: Junction k of the original path where the corner was: the end of piece k − 1
+            and start of piece k (waypoint k of a waypoint path, the end of move k − 1).
+        point: The original corner point [m].
+        turn_angle: Signed turn of the tangent at the corner [rad], in (−π, π), positive
+            counter-clockwise.
+        radius: The requested radius [m].
+        effective_radius: The radius of the arc [m], ≤ ``radius``.
+        clipped: Whether ``effective_radius`` < ``radius`` (the arc would have consumed more
+            than half of an adjacent piece, or no tangent arc of ``radius`` exists).
+        s_start: s on the blended path where the arc begins.
+        s_end: s on the blended path where the arc ends.
+        trimmed: Lengths [m] of the pieces before and after the corner that the arc replaces,
+            measured along each piece from the corner.
+        arc: The blend arc.
+    """
+
+    index: int
+    point: tuple[float, float]
+    turn_angle: float
+    radius: float
+    effective_radius: float
+    clipped: bool
+    s_start: float
+    s_end: float
+    trimmed: tuple[float, float]
+    arc: Arc
+
+    @property
+    def deviation(self) -> float:
+        """Distance [m] from the original corner point to the arc, exactly."""
+        return self.arc.distance_range(np.asarray(self.point))[0]
+
+
+@dataclass(frozen=True)
+class KeptCorner:
+    """A corner that could not be blended and stays a corner (the robot stops there).
+
+    Attributes:
+        index: Junction k of the original path (as :attr:`Blend.index`).
+        point: The corner point [m].
+        turn_angle: Signed turn of the tangent there [rad].
+        s: s of the corner on the blended path.
+        reason: Why it was kept, e.g. ``"a reversal (turn of π) cannot be blended"``.
+    """
+
+    index: int
+    point: tuple[float, float]
+    turn_angle: float
+    s: float
+    reason: str
+
+
+@dataclass(frozen=True)
+class BlendedPath:
+    """A path whose corners were blended, with a record of each blend.
+
+    Attributes:
+        path: The blended path (its ``corners`` are the kept corners only).
+        original: The path before blending.
+        radius: The requested blend radius [m].
+        blends: One record per blended corner, in path order.
+        kept: The corners that were kept (reversals), in path order.
+    """
+
+    path: CartesianPath
+    original: CartesianPath
+    radius: float
+    blends: tuple[Blend, ...] = ()
+    kept: tuple[KeptCorner, ...] = ()
+
+    def blend_containing(self, s: float, tolerance: float = 1e-12) -> Blend | None:
+        """The blend whose arc contains ``s`` of the blended path (within ``tolerance``), if any."""
+        for blend in self.blends:
+            if blend.s_start - tolerance <= s <= blend.s_end + tolerance:
+                return blend
+        return None
+
+
+# ---------------------------------------------------------------- local geometry of a piece
+def _perp(v: np.ndarray) -> np.ndarray:
+    return np.array([-v[1], v[0]])
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> float:
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
+def _turn(t0: np.ndarray, t1: np.ndarray) -> float:
+    return math.atan2(_cross(t0, t1), float(np.dot(t0, t1)))
+
+
+def _foot(piece: Piece, centre: np.ndarray, side: float, r: float) -> np.ndarray:
+    """Point where the circle of radius r centred at ``centre`` on ``side`` touches ``piece``."""
+    if isinstance(piece, Line):
+        a, u = np.asarray(piece.start), piece.start_tangent
+        return a + float(np.dot(centre - a, u)) * u
+    c = np.asarray(piece.center)
+    d = centre - c
+    norm = max(float(np.linalg.norm(d)), 1e-300)
+    # the foot lies on the ray from the piece's centre through the blend's centre, except
+    # when the blend (inside the turn, r > R) encloses the piece's circle
+    towards = math.copysign(1.0, piece.sweep) == side
+    sign = -1.0 if towards and r > piece.radius else 1.0
+    return c + sign * piece.radius * d / norm
+
+
+def _curvature(piece: Piece) -> float:
+    """Signed curvature [1/m] (positive counter-clockwise, 0 on lines)."""
+    return 0.0 if isinstance(piece, Line) else math.copysign(1.0, piece.sweep) / piece.radius
+
+
+def _tangent_at(piece: Piece, point: np.ndarray) -> np.ndarray:
+    if isinstance(piece, Line):
+        return piece.start_tangent
+    radial = (point - piece.center) / piece.radius
+    return math.copysign(1.0, piece.sweep) * _perp(radial)
+
+
+def _along(piece: Piece, point: np.ndarray, from_end: bool) -> float:
+    """Arc length [m] along ``piece`` between ``point`` and its end (or start)."""
+    if isinstance(piece, Line):
+        a, b = np.asarray(piece.start), np.asarray(piece.end)
+        u = piece.start_tangent
+        return float(np.dot(b - point, u)) if from_end else float(np.dot(point - a, u))
+    c = np.asarray(piece.center)
+    angle = math.atan2(point[1] - c[1], point[0] - c[0])
+    end = piece.start_angle + piece.sweep
+    sign = math.copysign(1.0, piece.sweep)
+    offset = (sign * (end - angle) if from_end else sign * (angle - piece.start_angle))
+    offset = offset % (2 * math.pi)
+    if offset > math.pi + abs(piece.sweep) / 2:  # just before the reference point
+        offset -= 2 * math.pi
+    return piece.radius * offset
+
+
+def _offset(piece: Piece, side: float, r: float) -> tuple:
+    """``piece`` offset by r to ``side``: ("line", point, direction) or ("circle", centre, ρ)."""
+    if isinstance(piece, Line):
+        u = piece.start_tangent
+        return "line", np.asarray(piece.start) + side * r * _perp(u), u
+    towards = math.copysign(1.0, piece.sweep) == side
+    rho = abs(piece.radius - r) if towards else piece.radius + r
+    return "circle", np.asarray(piece.center), rho
+
+
+def _intersections(a: tuple, b: tuple) -> list[np.ndarray]:
+    """Intersections of two offset curves (line–circle, circle–line or circle–circle)."""
+    if a[0] == "line" and b[0] == "line":
+        raise AssertionError("line–line blends are closed-form")  # pragma: no cover
+    if a[0] == "circle" and b[0] == "line":
+        a, b = b, a
+    if a[0] == "line":
+        p, u = a[1], a[2]
+        c, rho = b[1], b[2]
+        w = p - c
+        half_b = float(np.dot(u, w))
+        disc = half_b * half_b - (float(np.dot(w, w)) - rho * rho)
+        if disc < 0 or rho == 0.0:
+            return []
+        root = math.sqrt(disc)
+        return [p + (-half_b - root) * u, p + (-half_b + root) * u]
+    (c1, r1), (c2, r2) = (a[1], a[2]), (b[1], b[2])
+    d = float(np.linalg.norm(c2 - c1))
+    if d == 0.0 or r1 == 0.0 or r2 == 0.0 or d > r1 + r2 or d < abs(r1 - r2):
+        return []
+    x = (d * d + r1 * r1 - r2 * r2) / (2 * d)
+    h = math.sqrt(max(r1 * r1 - x * x, 0.0))
+    e = (c2 - c1) / d
+    mid = c1 + x * e
+    return [mid + h * _perp(e), mid - h * _perp(e)]
+
+
+@dataclass(frozen=True)
+class _Fillet:
+    arc: Arc
+    before: float  # [m] consumed along the piece before the corner
+    after: float  # [m] consumed along the piece after it
+
+
+def _arc_between(centre: np.ndarray, r: float, t0: np.ndarray, t1: np.ndarray,
+                 side: float) -> Arc:
+    a0 = math.atan2(t0[1] - centre[1], t0[0] - centre[0])
+    a1 = math.atan2(t1[1] - centre[1], t1[0] - centre[0])
+    sweep = (a1 - a0) % (2 * math.pi) if side > 0 else -((a0 - a1) % (2 * math.pi))
+    return Arc((float(centre[0]), float(centre[1])), r, a0, sweep)
+
+
+def _line_line(prev: Line, nxt: Line, turn: float, r: float) -> _Fillet:
+    """The closed-form blend of two lines (no clipping)."""
+    t = r * math.tan(abs(turn) / 2)
+    u0 = prev.start_tangent
+    side = math.copysign(1.0, turn)
+    p0 = np.asarray(prev.end) - t * u0  # the arc ends at corner + t u1: it sweeps the turn
+    centre = p0 + side * r * _perp(u0)
+    a0 = math.atan2(p0[1] - centre[1], p0[0] - centre[0])
+    return _Fillet(Arc((float(centre[0]), float(centre[1])), r, a0, turn), t, t)
+
+
+def _general(prev: Piece, nxt: Piece, turn: float, r: float) -> _Fillet | None:
+    """The blend of radius r next to an arc piece, or None where none of that radius exists."""
+    side = math.copysign(1.0, turn)
+    best = None
+    for centre in _intersections(_offset(prev, side, r), _offset(nxt, side, r)):
+        f0, f1 = _foot(prev, centre, side, r), _foot(nxt, centre, side, r)
+        before, after = _along(prev, f0, True), _along(nxt, f1, False)
+        if not (0.0 < before <= prev.length and 0.0 < after <= nxt.length):
+            continue
+        # the arc turns the tangent as much as the part of the path it replaces does
+        replaced = turn + _curvature(prev) * before + _curvature(nxt) * after
+        if replaced * side <= 0 or abs(replaced) >= 2 * math.pi:
+            continue
+        arc = _arc_between(centre, r, f0, f1, side)
+        ok = (abs(arc.sweep - replaced) < 1e-6
+              and abs(_turn(_tangent_at(prev, f0), arc.start_tangent)) < _TANGENT_TOLERANCE
+              and abs(_turn(arc.end_tangent, _tangent_at(nxt, f1))) < _TANGENT_TOLERANCE)
+        if not ok:
+            continue
+        if best is None or before + after < best.before + best.after:
+            best = _Fillet(arc, before, after)
+    return best
+
+
+def _fits(prev: Piece, nxt: Piece, turn: float, r: float) -> _Fillet | None:
+    fillet = _general(prev, nxt, turn, r)
+    if fillet is None:
+        return None
+    slack = 1 + 1e-12
+    if fillet.before > prev.length / 2 * slack or fillet.after > nxt.length / 2 * slack:
+        return None
+    return fillet
+
+
+def _blend_one(prev: Piece, nxt: Piece, turn: float, r: float,
+               index: int) -> tuple[_Fillet, float, bool]:
+    """The blend of one corner: (fillet, effective radius, clipped)."""
+    if isinstance(prev, Line) and isinstance(nxt, Line):
+        t_max = min(prev.length, nxt.length) / 2
+        t = r * math.tan(abs(turn) / 2)
+        if t <= t_max:
+            return _line_line(prev, nxt, turn, r), r, False
+        r_eff = t_max / math.tan(abs(turn) / 2)
+        fillet = _line_line(prev, nxt, turn, r_eff)
+        return _Fillet(fillet.arc, t_max, t_max), r_eff, True
+    fillet = _fits(prev, nxt, turn, r)
+    if fillet is not None:
+        return fillet, r, False
+    lo, hi = 0.0, r
+    for i in range(1, _SCAN + 1):
+        if _fits(prev, nxt, turn, r * i / _SCAN) is None:
+            lo, hi = r * (i - 1) / _SCAN, r * i / _SCAN
+            break
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        if _fits(prev, nxt, turn, mid) is None:
+            hi = mid
+        else:
+            lo = mid
+    fillet = _fits(prev, nxt, turn, lo) if lo > 0 else None
+    if fillet is None:
+        point = tuple(float(v) for v in prev.end)
+        raise PathError(
+            f"corner {index} at ({point[0]:.6g}, {point[1]:.6g}) m (turn "
+            f"{math.degrees(turn):.6g}°): no arc tangent to both adjacent pieces fits within "
+            "half of each; use blend radius 0 (a stop) for this path"
+        )
+    return fillet, lo, True
+
+
+def _check_radius(radius: object) -> float:
+    if isinstance(radius, bool) or not isinstance(radius, numbers.Real):
+        raise PathError(f"blend radius must be a number [m], got {radius!r}")
+    if not math.isfinite(radius):
+        raise PathError(f"blend radius must be a finite number [m], got {radius!r}")
+    if radius < 0:
+        raise PathError(f"blend radius must be ≥ 0 [m] (0 keeps the corners), got {radius!r}")
+    return float(radius)
+
+
+def blend_corners(path: CartesianPath, radius: float) -> BlendedPath:
+    """Replace every corner of ``path`` by a tangent arc of ``radius``, clipped to fit.
+
+    Args:
+        path: The path.
+        radius: Requested blend radius [m], ≥ 0; 0 returns the path unchanged.
+
+    Returns:
+        A :class:`BlendedPath`: the new path, and one :class:`Blend` per blended corner and
+        one :class:`KeptCorner` per reversal.
+
+    Raises:
+        PathError: ``radius`` is not a finite number ≥ 0, or no tangent arc fits at a corner
+            next to an arc piece (the message names the corner).
+    """
+    radius = _check_radius(radius)
+    if not isinstance(path, CartesianPath):
+        raise PathError(f"blend_corners needs a CartesianPath, got {path!r}")
+    pieces = path.pieces
+    n = len(pieces)
+    if radius == 0.0:
+        return BlendedPath(path, path, 0.0)
+    fillets: dict[int, tuple[_Fillet, float, bool, float]] = {}
+    reversals: dict[int, float] = {}
+    for k in range(1, n):
+        turn = _turn(pieces[k - 1].end_tangent, pieces[k].start_tangent)
+        if abs(turn) <= CORNER_ANGLE:
+            continue
+        if abs(turn) >= math.pi - REVERSAL_TOLERANCE:
+            reversals[k] = turn
+            continue
+        fillet, r_eff, clipped = _blend_one(pieces[k - 1], pieces[k], turn, radius, k)
+        fillets[k] = (fillet, r_eff, clipped, turn)
+    new: list[Piece] = []
+    arc_at: dict[int, int] = {}  # junction → index of its arc in ``new``
+    junction_at: dict[int, int] = {}  # kept junction → index of the piece that starts there
+    for i, piece in enumerate(pieces):
+        lo = fillets[i][0].after if i in fillets else 0.0
+        hi = piece.length - (fillets[i + 1][0].before if i + 1 in fillets else 0.0)
+        if i in reversals:
+            junction_at[i] = len(new)
+        if hi - lo > 1e-12 * piece.length:
+            new.append(piece if (lo == 0.0 and hi == piece.length) else piece.sub(lo, hi))
+        if i + 1 in fillets:
+            arc_at[i + 1] = len(new)
+            new.append(fillets[i + 1][0].arc)
+    out = CartesianPath(tuple(new))
+    breaks = out.breakpoints
+    blends = tuple(
+        Blend(index=k, point=tuple(float(v) for v in pieces[k - 1].end), turn_angle=turn,
+              radius=radius, effective_radius=float(r_eff), clipped=clipped,
+              s_start=float(breaks[arc_at[k]]), s_end=float(breaks[arc_at[k] + 1]),
+              trimmed=(float(fillet.before), float(fillet.after)), arc=fillet.arc)
+        for k, (fillet, r_eff, clipped, turn) in sorted(fillets.items()))
+    kept = tuple(
+        KeptCorner(index=k, point=tuple(float(v) for v in pieces[k - 1].end), turn_angle=turn,
+                   s=float(breaks[junction_at[k]]),
+                   reason="a reversal (turn of π) cannot be blended")
+        for k, turn in sorted(reversals.items()))
+    return BlendedPath(out, path, radius, blends, kept)
