@@ -98,11 +98,18 @@ def torque_ratio(system, sigma, x, ddsigma):
     return np.nan_to_num(ratio, nan=np.inf).max(axis=1)
 
 
+def knot_ddsigma(solution):
+    """The integration's σ̈ at each knot: that of the stage starting there (the last: the end
+    of the last stage)."""
+    u = solution.stage_ddsigma
+    return np.append(u[:, 0], u[-1, 1])
+
+
 def dense_motion(solution, per_stage=16):
     """The integrated motion inside the stages: x by cubic Hermite from x and dx/dσ = 2σ̈
     at the stage ends, σ̈ linear."""
     s, x = solution.sigma, solution.x
-    u = solution.info["stage_ddsigma"]
+    u = solution.stage_ddsigma
     t = (np.arange(1, per_stage) / per_stage)[None, :]
     h = np.diff(s)[:, None]
     m0, m1 = 2 * u[:, :1] * h, 2 * u[:, 1:] * h
@@ -135,8 +142,9 @@ def test_duration_matches_extrapolated_reachability(demo, case):
     solution = solve_integration(system, *speeds)
     reference, order = reference_duration(system, x_start=speeds[0], x_end=speeds[1])
     assert order > 1.2  # the remaining error decays faster than the first-order term
-    assert abs(solution.duration - reference) <= 1e-6 * reference
-    assert abs(solution.info["duration_corrected"] - reference) <= 2e-7 * reference
+    # the Hermite stages: the duration itself is the converged optimum to the reference's
+    # own accuracy (the extrapolation of first-order grids, ~1e-7)
+    assert abs(solution.duration - reference) <= 2e-7 * reference
     assert solution.x[0] == pytest.approx(speeds[0]) and solution.x[-1] == pytest.approx(speeds[1])
 
 
@@ -160,10 +168,9 @@ def test_tolerance_study(demo):
     fine_grid = solve_integration(system, knot_tolerance=1e-8, grid_points=1024)
     assert fine.info["steps"] > 5 * coarse.info["steps"]
     actual = abs(coarse.duration - fine_grid.duration)
-    assert actual <= 1e-6 * fine_grid.duration
-    # the error estimate of the stage representation is the right size and sign
-    assert actual <= 2 * coarse.info["error_estimate"] + 1e-9
-    assert abs(coarse.info["duration_corrected"] - fine_grid.duration) <= 0.2 * actual + 1e-9
+    assert actual <= 1e-7 * fine_grid.duration
+    # the error estimate bounds the actual error (coefficient splines aside, below)
+    assert abs(coarse.duration - fine.duration) <= coarse.info["error_estimate"] + 1e-12
     # coefficient splines: 256 vs 1024 samples
     assert abs(fine.duration - fine_grid.duration) <= 1e-7 * fine_grid.duration
 
@@ -205,7 +212,7 @@ def test_sigma_acceleration_may_jump_at_breakpoints(demo):
     cons = linear_constraints(system.evaluate(np.linspace(0.0, 1.0, 16000)), system.limits)
     assert solve_reachability(cons).duration > 1.01 * solution.duration
     # the motion meets the limits at its knots, with its own σ̈ (jumping at the breakpoint)
-    ratio = torque_ratio(system, solution.sigma, solution.x, solution.info["ddsigma"])
+    ratio = torque_ratio(system, solution.sigma, solution.x, knot_ddsigma(solution))
     assert ratio.max() <= 1 + 1e-5
 
 
@@ -213,7 +220,7 @@ def test_sigma_acceleration_may_jump_at_breakpoints(demo):
 def test_torque_speed_lines_hold_at_knots_and_between(demo):
     system = system_of(with_motors(demo))
     solution = solve_integration(system)
-    ratio = torque_ratio(system, solution.sigma, solution.x, solution.info["ddsigma"])
+    ratio = torque_ratio(system, solution.sigma, solution.x, knot_ddsigma(solution))
     assert ratio.max() <= 1 + 1e-6
     # between the knots to the error of interpolating σ̈ linearly over a stage (h² σ̈''/8)
     sigma, x, ddsigma = dense_motion(solution)
@@ -234,12 +241,14 @@ def test_a_torque_saturates_off_velocity_arcs(demo, limited):
     velocity-limit arcs, where no torque need be."""
     system = system_of(velocity_limited(demo) if limited else demo)
     solution = solve_integration(system)
-    ratio = torque_ratio(system, solution.sigma, solution.x, solution.info["ddsigma"])
+    ratio = torque_ratio(system, solution.sigma, solution.x, knot_ddsigma(solution))
     x_vel, _ = velocity_bound(system.evaluate(solution.sigma), system.limits)
     on_arc = solution.x >= x_vel * (1 - 1e-6)
     saturated = ratio >= 1 - 1e-6
     assert saturated[~on_arc].mean() >= 0.99
-    assert on_arc.mean() > (0.2 if limited else -1)
+    # the share of the time spent on velocity-limit arcs (stages starting on one)
+    time_on_arc = np.diff(solution.t)[on_arc[:-1]].sum() / solution.duration
+    assert time_on_arc > (0.2 if limited else -1)
 
 
 def test_vertical_arm_whose_holding_torque_exceeds_its_limit(demo):
@@ -281,8 +290,7 @@ def test_solution_is_consistent(demo):
     assert np.all(x <= solution.max_velocity * (1 + 1e-9))
     np.testing.assert_allclose(solution.u, np.diff(x) / (2 * np.diff(s)))
     assert solution.info["steps"] == len(s) - 1
-    assert solution.info["ddsigma"].shape == s.shape
-    assert solution.info["stage_ddsigma"].shape == (len(s) - 1, 2)
+    assert solution.ddsigma.shape == (len(s) - 1, 2)
 
 
 def test_runs_in_milliseconds(demo):

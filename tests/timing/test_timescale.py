@@ -28,7 +28,8 @@ def test_audit_passes_in_continuous_time(trajectory):
     report = trajectory.audit(per_stage=32)
     assert report.passed and report.max_ratio <= 1 + 1e-9
     assert report.max_torque_ratio > 1 - 1e-6  # time-optimal: some torque reaches its limit
-    assert trajectory.method == "reachability"
+    assert trajectory.method == "integration"  # what "auto" uses
+    assert trajectory.solution.info["method_requested"] == "auto"
 
 
 def test_torques_are_the_arms_inverse_dynamics(demo, trajectory):

@@ -2,7 +2,10 @@
 
 A pair of motions s1(t), s2(t) over [0, T] is the coordination curve σ ↦ (s1(σT), s2(σT)),
 with exact derivatives ds_r/dσ = T ṡ_r and d²s_r/dσ² = T² s̈_r from the solo time
-scalings (constant s̈ between their knots). Followed at σ̇ = 1/T it *is* the motion pair
+scalings (their own stages, :meth:`~coordspace.timing.PhaseSolution.state_at`). Each solo
+motion stops at its robot's path corners, so the curve reaches every corner with
+ds_r/dσ = 0: the robot halts at its corner while the other may keep moving, and a time
+scaling along the curve needs no stop there. Followed at σ̇ = 1/T it *is* the motion pair
 (:func:`exact_trajectory`); time-scaled optimally along the same curve it can only be faster.
 """
 
@@ -22,15 +25,12 @@ __all__ = ["MotionCurve", "exact_trajectory"]
 def _profile(solo: SoloMotion, t: np.ndarray, k: np.ndarray):
     """s, ṡ, s̈ of a solo motion at times t in its stages k (at rest outside [0, T_r])."""
     sol = solo.trajectory.solution
-    tk, sk, xk = solo.trajectory.t, sol.sigma, np.maximum(sol.x, 0.0)
-    u = np.diff(xk) / (2 * np.diff(sk))
-    k = np.clip(k, 0, len(u) - 1)
-    tau = np.clip(t - tk[k], 0.0, None)
-    v0 = np.sqrt(xk[k])
-    s = np.clip(sk[k] + v0 * tau + 0.5 * u[k] * tau**2, sk[k], sk[k + 1])
+    tk = solo.trajectory.t
+    inside = np.clip(t, 0.0, tk[-1])
+    s, v, a, _ = sol.state_at(inside, stage=k)
     before, after = t < 0, t >= tk[-1]  # right-continuous, as the stage lookup
-    v = np.where(before | after, 0.0, np.maximum(v0 + u[k] * tau, 0.0))
-    a = np.where(before | after, 0.0, u[k])
+    v = np.where(before | after, 0.0, v)
+    a = np.where(before | after, 0.0, a)
     return np.where(before, 0.0, np.where(after, 1.0, s)), v, a
 
 

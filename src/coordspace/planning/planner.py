@@ -23,7 +23,7 @@ from coordspace.exceptions import CoordspaceError
 from coordspace.planning.baselines import diagram_path, least_delay, smooth_monotone
 from coordspace.planning.motion import MotionCurve, exact_trajectory
 from coordspace.planning.refine import refine_curve
-from coordspace.planning.solo import solo_durations, solo_motions
+from coordspace.planning.solo import solo_motions
 from coordspace.scenario import Scenario
 from coordspace.timing import CoordinationCurve, Trajectory, time_scale
 
@@ -152,9 +152,8 @@ def plan(
     d0 = space.safety_margin
     report(0.15, "solo optima")
     solos = solo_motions(scenario, gridpoints)
-    # the bound from a grid 4 times finer: the discretised optimum approaches T* from above,
-    # so the finer one is the tighter (and safer) lower bound
-    fine = solo_durations(scenario, 4 * gridpoints)
+    # the exact solo optima (corner stops included) bound every makespan from below
+    fine = (solos[0].optimum, solos[1].optimum)
     t_lb = max(fine)
 
     def along(method: str, curve: CoordinationCurve, note: str = "") -> PlanCandidate:

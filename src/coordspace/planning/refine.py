@@ -13,9 +13,9 @@ from scipy.optimize import minimize
 
 from coordspace.cspace.space import CoordinationSpace
 from coordspace.exceptions import CoordspaceError
-from coordspace.timing import CoordinationCurve, CoupledSystem, linear_constraints, time_scale
+from coordspace.timing import CoordinationCurve, CoupledSystem, time_scale
 from coordspace.timing.reachability import solve_reachability
-from coordspace.timing.timescale import _free_ends, timing_grid
+from coordspace.timing.timescale import _free_ends, reachability_constraints
 
 __all__ = ["fast_duration", "refine_curve"]
 
@@ -26,8 +26,7 @@ def fast_duration(scenario, curve, gridpoints: int = 150) -> float:
     """The discretised minimum time along ``curve`` [s] (inf when infeasible)."""
     try:
         system = CoupledSystem(scenario, curve)
-        sample = system.evaluate(timing_grid(curve, gridpoints))
-        cons = linear_constraints(sample, system.limits)
+        sample, cons = reachability_constraints(system, gridpoints)
         if cons.nonlinear:
             return time_scale(scenario, curve, gridpoints=gridpoints).duration
         x0, x1 = _free_ends(sample, 0.0, 0.0)

@@ -2,7 +2,10 @@
 
 No coordination can finish before T_lb = max(T1*, T2*), where T_r* is robot r's minimum
 time along its path, rest to rest, ignoring the other robot (the dynamics are decoupled,
-so the other robot waiting at its start does not change T_r*).
+so the other robot waiting at its start does not change T_r*). A robot stops at every
+corner of its path (its joint velocity would jump there otherwise), so T_r* includes
+those stops: the solo curve s_r = σ reaches each corner with ds_r/dσ = 1, and the time
+scaling stops there (:mod:`coordspace.timing.stops`).
 """
 
 from __future__ import annotations
@@ -61,26 +64,35 @@ class SoloMotion:
 
     @property
     def duration(self) -> float:
-        """T_r* [s]."""
+        """Duration of the motion [s] (it meets every limit in continuous time)."""
         return self.trajectory.duration
 
+    @property
+    def optimum(self) -> float:
+        """T_r* [s]: the exact minimum time, before any slowing down for the audit.
 
-def solo_motions(scenario: Scenario, gridpoints: int = 1000) -> tuple[SoloMotion, SoloMotion]:
+        The exact method's duration agrees with the converged optimum to its tolerance
+        (1e-9 relative), so it bounds every coordination's makespan from below; the motion
+        itself may be slowed down by a hair (``duration`` ≥ ``optimum``).
+        """
+        sol = self.trajectory.solution
+        return float(sol.info.get("duration_unstretched", sol.duration))
+
+
+def solo_motions(scenario: Scenario, gridpoints: int = 1000,
+                 method: str = "auto") -> tuple[SoloMotion, SoloMotion]:
     """Both robots' solo time-optimal motions along their paths, rest to rest.
 
-    The durations are the discretised optima at ``gridpoints`` knots, which approach T_r*
-    from above as the grid is refined.
+    Args:
+        scenario: The scenario.
+        gridpoints: Knots of the grid (reachability and dynamic programming only).
+        method: The time-scaling method; ``"auto"`` is the exact integration.
     """
-    return tuple(SoloMotion(r, time_scale(scenario, SoloCurve(r), gridpoints=gridpoints))
+    return tuple(SoloMotion(r, time_scale(scenario, SoloCurve(r), method=method,
+                                          gridpoints=gridpoints))
                  for r in (0, 1))  # type: ignore[return-value]
 
 
-def solo_durations(scenario: Scenario, gridpoints: int = 4000) -> tuple[float, float]:
-    """T1*, T2* [s] from the discretised optimum at ``gridpoints`` knots (durations only).
-
-    The discretised optimum approaches T_r* from above as the grid is refined, so a fine
-    grid gives the tighter lower bound.
-    """
-    return tuple(time_scale(scenario, SoloCurve(r), gridpoints=gridpoints,
-                            continuous=False).duration
-                 for r in (0, 1))  # type: ignore[return-value]
+def solo_durations(scenario: Scenario) -> tuple[float, float]:
+    """T1*, T2* [s]: each robot's exact minimum time along its path, corner stops included."""
+    return tuple(m.optimum for m in solo_motions(scenario))  # type: ignore[return-value]

@@ -10,9 +10,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from coordspace.timing.continuity import ContinuityReport
 from coordspace.timing.system import SystemLimits, SystemSample
 
-__all__ = ["AuditReport", "ConstraintRatios", "SaturationReport", "constraint_ratios"]
+__all__ = [
+    "AuditReport",
+    "AuditStates",
+    "ConstraintRatios",
+    "SaturationReport",
+    "audit_report",
+    "constraint_ratios",
+    "worst_ratio",
+]
 
 KINDS = ("torque", "velocity", "path_speed", "acceleration")
 
@@ -98,6 +107,8 @@ class AuditReport:
         max_acceleration_ratio: Largest joint acceleration ratio (0 without such limits).
         samples: Number of instants checked.
         tolerance: Relative excess allowed.
+        continuity: Velocity jumps at the knots and velocities at the paths' corners (None
+            when not checked).
     """
 
     max_ratio: float
@@ -109,18 +120,93 @@ class AuditReport:
     max_acceleration_ratio: float
     samples: int
     tolerance: float
+    continuity: ContinuityReport | None = None
 
     @property
-    def passed(self) -> bool:
+    def limits_passed(self) -> bool:
         """Whether no limit is exceeded by more than the tolerance."""
         return self.max_ratio <= 1.0 + self.tolerance
 
+    @property
+    def passed(self) -> bool:
+        """Whether every limit holds and no joint velocity jumps."""
+        return self.limits_passed and (self.continuity is None or self.continuity.passed)
+
+    @property
+    def failures(self) -> tuple[str, ...]:
+        """One line per failed check (empty when the audit passes)."""
+        out = []
+        if not self.limits_passed:
+            out.append(f"{self.constraint} exceeds its limit: ratio {self.max_ratio:.12g} at "
+                       f"t = {self.time:.6f} s (tolerance {self.tolerance:g})")
+        if self.continuity is not None:
+            out += list(self.continuity.failures)
+        return tuple(out)
+
     def __str__(self) -> str:
         verdict = "passed" if self.passed else "FAILED"
-        return (f"audit {verdict}: largest ratio {self.max_ratio:.12f} ({self.constraint} at "
+        text = (f"audit {verdict}: largest ratio {self.max_ratio:.12f} ({self.constraint} at "
                 f"t = {self.time:.4f} s) over {self.samples} instants; torque "
                 f"{self.max_torque_ratio:.9f}, velocity {self.max_velocity_ratio:.6f}, path "
                 f"speed {self.max_path_speed_ratio:.6f}")
+        c = self.continuity
+        if c is not None:
+            jump = 0.0 if c.jump is None else c.jump.size
+            rest = 0.0 if c.corner is None else c.corner.size
+            text += (f"; velocity jumps ≤ {jump:.3g} rad/s at {c.knots} knots, at {c.corners} "
+                     f"corner(s) ≤ {rest:.3g} rad/s")
+        if not self.passed:
+            text += "; " + "; ".join(self.failures)
+        return text
+
+
+@dataclass(frozen=True)
+class AuditStates:
+    """States (σ, σ̇, σ̈) of a motion at instants, with the system there.
+
+    Attributes:
+        t: Instants [s], shape (N,).
+        sample: The coupled system at the instants' σ.
+        dsigma: σ̇ [1/s], shape (N,).
+        ddsigma: σ̈ [1/s²], shape (N,).
+    """
+
+    t: np.ndarray
+    sample: SystemSample
+    dsigma: np.ndarray
+    ddsigma: np.ndarray
+
+    def ratios(self, limits: SystemLimits, stretch: float = 1.0) -> ConstraintRatios:
+        """Every constraint's ratio, with time stretched by ``stretch`` (σ̇/k, σ̈/k²)."""
+        return constraint_ratios(self.sample, limits, self.dsigma / stretch,
+                                 self.ddsigma / stretch**2)
+
+
+def worst_ratio(states: tuple[AuditStates, ...], limits: SystemLimits,
+                stretch: float = 1.0) -> float:
+    """The largest constraint ratio over several sets of states."""
+    return max(float(s.ratios(limits, stretch).ratio.max(initial=0.0)) for s in states)
+
+
+def audit_report(system, states: tuple[AuditStates, ...], tolerance: float,
+                 continuity: ContinuityReport | None = None) -> AuditReport:
+    """The :class:`AuditReport` of the states (and of a continuity check)."""
+    best = None
+    kinds: dict[str, float] = {}
+    count = 0
+    for part in states:
+        r = part.ratios(system.limits)
+        count += len(part.t)
+        for kind, value in r.max_by_kind().items():
+            kinds[kind] = max(kinds.get(kind, 0.0), value)
+        if r.ratio.size:
+            i, j = np.unravel_index(int(np.argmax(r.ratio)), r.ratio.shape)
+            if best is None or r.ratio[i, j] > best[0]:
+                best = (float(r.ratio[i, j]), r.names[j], float(part.t[i]))
+    ratio, name, t = best if best is not None else (0.0, "", 0.0)
+    return AuditReport(ratio, name, t, kinds["torque"], kinds["velocity"],
+                       kinds["path_speed"], kinds["acceleration"], count, tolerance,
+                       continuity)
 
 
 @dataclass(frozen=True)

@@ -13,42 +13,28 @@ first five entries of a phase-plane model. For M joints the F = 6M + 2 fields ar
 
 from __future__ import annotations
 
+import dataclasses
+
 import numba as nb
 import numpy as np
 
 __all__ = ["build_splines", "coulomb_friction", "field_slope", "fields", "sigma_breakpoints"]
 
 
-def sigma_breakpoints(system, samples: int = 4097) -> np.ndarray:
-    """σ where the coefficients may jump: the curve's breakpoints and the paths' junctions.
+def sigma_breakpoints(system) -> np.ndarray:
+    """σ where the coefficients may jump (:attr:`CoupledSystem.breakpoints`), merged.
+
+    Breakpoints closer than 1e-9 are merged (the first is kept), so that every smooth piece
+    has a width the splines can resolve.
 
     Returns:
         Sorted breakpoints from 0 to 1, shape (B,).
     """
-    curve = system.curve
-    points = [0.0, 1.0, *np.asarray(getattr(curve, "breakpoints", ()), dtype=float),
-              *np.asarray(getattr(curve, "corners", ()), dtype=float)]
-    inner = [np.asarray(p.breakpoints, dtype=float)[1:-1] for p in system.paths]
-    grid = np.linspace(0.0, 1.0, samples)
-    cs = curve.evaluate(grid) if any(len(b) for b in inner) else None
-    for r in range(2 if cs is not None else 0):
-        s_of_sigma = (cs.s1, cs.s2)[r]
-        for b in inner[r]:
-            i = int(np.searchsorted(s_of_sigma, b))
-            if i <= 0 or i >= samples:
-                continue
-            lo, hi = grid[i - 1], grid[i]
-            for _ in range(60):  # bisection on the monotone s_r(σ)
-                mid = 0.5 * (lo + hi)
-                s_mid = curve.evaluate(np.array([mid]))
-                if (s_mid.s1, s_mid.s2)[r][0] < b:
-                    lo = mid
-                else:
-                    hi = mid
-            points.append(hi)
-    pts = np.unique(np.clip(np.array(points), 0.0, 1.0))
+    pts = np.asarray(system.breakpoints, dtype=float)
     keep = np.concatenate(([True], np.diff(pts) > 1e-9))
-    return pts[keep]
+    out = pts[keep]
+    out[-1] = 1.0
+    return out
 
 
 def coulomb_friction(system) -> np.ndarray:
@@ -76,8 +62,10 @@ def build_splines(system, grid_points: int = 400):
                                                              strict=True)]
     evaluate_at = np.concatenate([g.copy() for g in grids])
     ends = np.cumsum([len(g) for g in grids]) - 1
-    evaluate_at[ends[:-1]] = np.nextafter(evaluate_at[ends[:-1]], -np.inf)  # left side
     sample = system.evaluate(evaluate_at)
+    if len(ends) > 1:  # the last point of each piece but the last: its left-hand side
+        left = system.evaluate(evaluate_at[ends[:-1]], side="left")
+        sample = _replace_rows(sample, ends[:-1], left)
     smooth_c = sample.c - coulomb_friction(system) * np.sign(sample.dq)
     values = np.concatenate((sample.a, sample.b, smooth_c, sample.v, sample.dq, sample.ddq,
                              sample.ds), axis=1)
@@ -92,6 +80,16 @@ def build_splines(system, grid_points: int = 400):
                np.array(first[:-1], dtype=np.int64),
                np.array([len(g) - 1 for g in grids], dtype=np.int64))
     return splines, sample, breaks
+
+
+def _replace_rows(sample, rows: np.ndarray, other):
+    """``sample`` with the rows ``rows`` of every per-point field taken from ``other``."""
+    out = {}
+    for f in dataclasses.fields(sample):
+        value = getattr(sample, f.name).copy()
+        value[rows] = getattr(other, f.name)
+        out[f.name] = value
+    return type(sample)(**out)
 
 
 @nb.njit(cache=True)

@@ -44,11 +44,9 @@ __all__ = ["solve_dynamic_programming"]
 _TOLERANCE = 1e-9  # relative slack on every bound
 
 
-def _knots(curve, n_sigma: int) -> np.ndarray:
-    extra = [np.asarray(getattr(curve, name, ()), dtype=float)
-             for name in ("breakpoints", "corners")]
-    return np.unique(np.clip(np.concatenate([np.linspace(0.0, 1.0, n_sigma + 1), *extra]),
-                             0.0, 1.0))
+def _knots(system, n_sigma: int) -> np.ndarray:
+    return np.unique(np.clip(np.concatenate([np.linspace(0.0, 1.0, n_sigma + 1),
+                                             system.breakpoints, system.stops]), 0.0, 1.0))
 
 
 def _accel_bounds(sample, limits, y: np.ndarray):
@@ -217,8 +215,8 @@ def solve_dynamic_programming(
     Args:
         system: The :class:`~coordspace.timing.system.CoupledSystem` (every limit applies,
             velocity-dependent torque limits and viscous friction included).
-        n_sigma: Stages of the uniform σ grid (the curve's breakpoints and corners are
-            added as knots; at corners σ̇ = 0).
+        n_sigma: Stages of the uniform σ grid (the system's breakpoints and stops are
+            added as knots; at the stops σ̇ = 0).
         n_velocity: σ̇ levels per knot, from 0 to the maximum-velocity curve there.
         x_start: σ̇² at σ = 0 [1/s²] (the first knot has this one level).
         x_end: σ̇² at σ = 1 [1/s²] (the last knot has this one level).
@@ -242,12 +240,10 @@ def solve_dynamic_programming(
             raise ModelError(name, value, "must be ≥ 0 [1/s²]")
     start_time = time.perf_counter()
     limits = system.limits
-    sigma = _knots(system.curve, int(n_sigma))
+    sigma = _knots(system, int(n_sigma))
     # the end of each stage uses the coefficients of its own piece (left limits)
-    left = sigma.copy()
-    breaks = np.isin(sigma, np.asarray(getattr(system.curve, "breakpoints", ()), dtype=float))
-    left[breaks & (sigma > 0)] = np.nextafter(sigma[breaks & (sigma > 0)], -np.inf)
-    right_sample, left_sample = system.evaluate(sigma), system.evaluate(left)
+    right_sample = system.evaluate(sigma)
+    left_sample = system.evaluate(sigma, side="left")
     names = _row_names(limits)
     rest = np.zeros((len(sigma), 1))
     for smp in (right_sample, left_sample):
@@ -260,8 +256,7 @@ def solve_dynamic_programming(
                         "the limits cannot be met even at rest: a holding torque exceeds "
                         "what the other limits allow")
     y_max = _max_speed((right_sample, left_sample), limits)
-    corners = np.isin(sigma, np.asarray(getattr(system.curve, "corners", ()), dtype=float))
-    y_max[corners] = 0.0
+    y_max[np.isin(sigma, system.stops)] = 0.0
     for name, value, i in (("x_start", x_start, 0), ("x_end", x_end, -1)):
         if value > y_max[i] ** 2 * (1 + 1e-9):
             raise _fail(system, sigma[i], "the maximum-velocity curve",

@@ -22,11 +22,14 @@ breakpoints of the coefficients (the curve's, and the paths' junctions): σ̈ ma
 and the state stays below the MVC of both sides.
 
 The knots of the returned :class:`~coordspace.timing.solution.PhaseSolution` are the accepted
-steps. Steps are limited by the integration error (``tolerance``) and by the error of the
-stage representation (x linear between knots), whose effect on the duration is estimated per
-stage and kept below ``knot_tolerance`` relative to the stage's time. The stages' constant
-σ̈, (x_{k+1} − x_k)/2Δ_k, differs from the integrated σ̈ (``info["ddsigma"]``) by O(Δ), so
-torques computed with it miss their limits by O(Δ) too (about 0.3% at the default).
+steps, plus a knot wherever the limit that binds a bang arc changes inside a step
+(:mod:`~coordspace.timing.integration_kinks`); each stage carries the integrated σ̈ at both
+of its ends, and between them σ̇(t) is their cubic Hermite (the solution's second kind of
+stage), so that σ̈ follows the bang arcs to high order and the torques meet their limits
+between knots to ~1e-8 (the coefficient splines). Steps are limited by the integration
+error (``tolerance``) and by ``knot_tolerance``, the relative time error per stage of a
+chord (x linear) between the knots, which keeps the knots dense where the arcs bend.
+The duration agrees with the converged optimum to ~1e-8 relative on the demo.
 
 The stepping is in :mod:`~coordspace.timing.integration_steps`, the sweeps in
 :mod:`~coordspace.timing.integration_passes`, the switching points in
@@ -42,6 +45,7 @@ import time
 import numpy as np
 
 from coordspace.exceptions import ModelError
+from coordspace.timing.integration_kinks import kink_knots
 from coordspace.timing.integration_passes import (
     END_TOO_FAST,
     END_UNREACHABLE,
@@ -61,7 +65,7 @@ from coordspace.timing.phase_plane import (
     row_name,
     scratch,
 )
-from coordspace.timing.solution import InfeasibleError, PhaseSolution
+from coordspace.timing.solution import InfeasibleError, PhaseSolution, stage_durations
 from coordspace.timing.switching import classify
 
 __all__ = ["solve_integration"]
@@ -161,13 +165,24 @@ def _check(system, model, status: int, where: float) -> None:
                 row_name(limits, TORQUE, row))
 
 
+def _split_kinks(model, sigma, x, u_stage):
+    """The knots with those of :func:`~.integration_kinks.kink_knots` inserted."""
+    stage, ks, kx, ku = kink_knots(model, sigma, x, u_stage[0], u_stage[1], 1e-9)
+    if not len(stage):
+        return sigma, x, u_stage
+    at = stage + 1
+    u0 = np.insert(u_stage[0], at, ku)
+    u1 = np.insert(u_stage[1], stage, ku)
+    return np.insert(sigma, at, ks), np.insert(x, at, kx), np.stack((u0, u1))
+
+
 def solve_integration(
     system,
     x_start: float = 0.0,
     x_end: float = 0.0,
-    tolerance: float = 1e-9,
+    tolerance: float = 1e-12,
     *,
-    knot_tolerance: float = 1e-6,
+    knot_tolerance: float = 1e-5,
     grid_points: int = 256,
     max_knots: int = 200_000,
 ) -> PhaseSolution:
@@ -180,21 +195,20 @@ def solve_integration(
         x_start: σ̇² at σ = 0 [1/s²].
         x_end: σ̇² at σ = 1 [1/s²].
         tolerance: Integration error of x per unit σ, relative to the largest x_max [−].
-        knot_tolerance: Relative time error allowed per stage for representing the motion
-            by stages of constant σ̈ between the accepted steps [−]; their count grows as
-            1/√knot_tolerance.
+        knot_tolerance: Relative time error allowed per stage for a chord (x linear)
+            between the accepted steps [−]: it keeps the knots dense where the arcs bend;
+            their count grows as 1/√knot_tolerance.
         grid_points: σ samples of the coefficient splines over [0, 1] (error O(h⁴)).
         max_knots: Capacity of the step arrays.
 
     Returns:
-        The solution (method "integration"), knots at the accepted steps. ``info`` has
-        ``switching_points`` (dicts of σ, x and kind: "tangent", "discontinuity",
-        "zero_inertia" or "velocity_limit"), ``control_switches`` (σ where the motion
-        meets B, σ̈ switching from β to α), ``steps``, ``ddsigma`` (the integration's σ̈ at
-        each knot, the value of the following stage, shape (K+1,)), ``stage_ddsigma`` (σ̈
-        at the start and end of each stage, shape (K, 2)), ``stage_error`` (the
-        estimated time error of each stage [s], shape (K,)), ``error_estimate`` [s],
-        ``duration_corrected`` [s] (duration minus the stage errors) and ``run_time`` [s].
+        The solution (method "integration"), knots at the accepted steps, σ̈ at both ends
+        of each stage (``solution.ddsigma``). ``info`` has ``switching_points`` (dicts of
+        σ, x and kind: "tangent", "discontinuity", "zero_inertia" or "velocity_limit"),
+        ``control_switches`` (σ where the motion meets B, σ̈ switching from β to α),
+        ``steps``, ``error_estimate`` [s] (the difference from a Richardson-extrapolated
+        chord time of the stages, plus the integration tolerance times the duration),
+        ``grid_points`` and ``run_time`` [s].
 
     Raises:
         InfeasibleError: No motion meets the limits (e.g. a holding torque above its limit,
@@ -222,17 +236,20 @@ def solve_integration(
                     " against ".join(names))
     finite = x_max[np.isfinite(x_max)]
     x_ref = float(finite.max()) if len(finite) else 1.0
-    ends = np.unique(np.concatenate(([0.0, 1.0], np.asarray(
-        getattr(system.curve, "corners", ()), dtype=float))))
+    ends = np.unique(np.concatenate(([0.0, 1.0], system.stops)))
     knots, stages, switching, control = [], [], [], []
     for lo, hi in itertools.pairwise(ends):
         xs = float(x_start) if lo == 0.0 else 0.0
         xe = float(x_end) if hi == 1.0 else 0.0
+        # a phase ending at a stop is integrated up to just left of it, so that its end
+        # sees the coefficients of its own side (they jump at a corner of a path)
+        top = hi if hi == 1.0 else hi - 4e-16
         cap = min(int(max_knots), 16384)
         while True:
             try:
-                part = _phase(system, model, breaks, lo, hi, xs, xe, tolerance,
+                part = _phase(system, model, breaks, lo, top, xs, xe, tolerance,
                               knot_tolerance, x_ref, cap)
+                part[0][0, -1] = hi
                 break
             except _Full:
                 if cap >= max_knots:
@@ -246,16 +263,18 @@ def solve_integration(
     sigma = np.concatenate([k[0, int(i > 0):] for i, k in enumerate(knots)])
     x = np.maximum(np.concatenate([k[1, int(i > 0):] for i, k in enumerate(knots)]), 0.0)
     u_stage = np.concatenate(stages, axis=1)
+    sigma, x, u_stage = _split_kinks(model, sigma, x, u_stage)
     h = np.diff(sigma)
-    stage_error = stage_errors(sigma, x, u_stage[0], u_stage[1])
     solution = PhaseSolution("integration", sigma, x, np.diff(x) / (2 * h),
-                             max_velocity=grid_mvc(model, sigma)[0])
+                             max_velocity=grid_mvc(model, sigma)[0],
+                             ddsigma=u_stage.T.copy())
     duration = solution.duration
+    # the stage time by Richardson's extrapolation of the chord rule, an independent
+    # high-order estimate: its difference from the Hermite stages' own time
+    richardson = float(np.sum(stage_durations(sigma, x)
+                              - stage_errors(sigma, x, u_stage[0], u_stage[1])))
     solution.info.update(
         switching_points=switching, control_switches=control, steps=len(sigma) - 1,
-        ddsigma=np.append(u_stage[0], u_stage[1, -1]), stage_ddsigma=u_stage.T.copy(),
-        stage_error=stage_error,
-        error_estimate=float(abs(stage_error.sum()) + tolerance * duration),
-        duration_corrected=float(duration - stage_error.sum()),
+        error_estimate=float(abs(duration - richardson) + tolerance * duration),
         grid_points=len(sample.sigma), run_time=time.perf_counter() - start_time)
     return solution

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from coordspace.timing.coefficient_splines import fields
 from coordspace.timing.integration_steps import (
     bang_slope,
     chord_error,
@@ -23,7 +24,7 @@ from coordspace.timing.integration_steps import (
     step_errors,
     step_factor,
 )
-from coordspace.timing.phase_plane import above, mvc, mvc_at, on_mvc, scratch
+from coordspace.timing.phase_plane import above, accel_bounds, mvc, mvc_at, on_mvc, scratch
 from coordspace.timing.switching import slide_end
 
 __all__ = [
@@ -211,6 +212,9 @@ def forward_pass(model, breaks, bs, bx, bt, b0, b1, lo, hi, x_start, follow, tol
             j = min(np.searchsorted(bs, s, side="right") - 1, len(bs) - 2)
             w = (s - bs[j]) / (bs[j + 1] - bs[j])
             start_u = (1.0 - w) * b0[j] + w * b1[j]
+            if w > 0.0 and bt[j] == _FREE:  # inside a braking arc of B: its exact σ̈ here
+                fields(model, s, f)
+                start_u = accel_bounds(model, f, x)[0]
             leave = s == bs[j] and x < bx[j] - 1e-12 * x_ref  # B jumps up here
             if not leave and bt[j] == _ON_MVC and force == 0:
                 here = margin_next if margin_at == s else on_mvc(model, s, f, lo, hi, 1)[2]

@@ -1,11 +1,24 @@
 r"""The result every time-scaling method returns: a motion σ(t) along the curve.
 
-Between knots :math:`\sigma_k < \sigma_{k+1}` the path acceleration σ̈ = u_k is constant, so
-x = σ̇² is linear in σ, :math:`x(\sigma) = x_k + 2 u_k (\sigma - \sigma_k)`, and the stage takes
+Knots :math:`\sigma_0 < \dots < \sigma_K` carry x = σ̇²; between two of them a **stage** is
+one of two kinds, and :meth:`PhaseSolution.state_at` evaluates either exactly:
 
-.. math:: t_{k+1} - t_k = \frac{2 (\sigma_{k+1} - \sigma_k)}{\sqrt{x_k} + \sqrt{x_{k+1}}} .
+* constant σ̈ = u_k (reachability, dynamic programming, uniform motions): x is linear in σ,
+  :math:`x(\sigma) = x_k + 2 u_k (\sigma - \sigma_k)`, and the stage takes
+  :math:`\Delta t_k = 2 (\sigma_{k+1} - \sigma_k) / (\sqrt{x_k} + \sqrt{x_{k+1}})`;
+* given σ̈ at both ends, a_k at the start and b_k at the end (``ddsigma``, the exact
+  integration): σ̇(t) is the cubic Hermite in time of σ̇ and σ̈ at both ends, so that σ̈
+  varies continuously along each bang arc as the time-optimal motion's does, and σ(t) its
+  integral (a quartic). The stage time is the one that makes the quartic end at σ_{k+1}:
 
-This is the solver's own exact motion between samples (what ``Trajectory.at_time`` evaluates).
+  .. math:: \frac{\sqrt{x_k} + \sqrt{x_{k+1}}}{2}\,\Delta t_k
+            + \frac{a_k - b_k}{12}\,\Delta t_k^2 = \sigma_{k+1} - \sigma_k,
+
+  which reduces to the first kind when a_k = b_k. Only differences of velocities are
+  divided by powers of Δt (never of positions), so that even stages of 1e-8 s keep σ̈ to
+  ~1e-16 / Δt.
+
+Both kinds are continuous in σ and σ̇ at every knot; σ̈ may jump there.
 """
 
 from __future__ import annotations
@@ -16,7 +29,7 @@ import numpy as np
 
 from coordspace.exceptions import CoordspaceError
 
-__all__ = ["InfeasibleError", "PhaseSolution", "stage_times"]
+__all__ = ["InfeasibleError", "PhaseSolution", "stage_durations", "stage_times"]
 
 
 class InfeasibleError(CoordspaceError):
@@ -39,27 +52,50 @@ class InfeasibleError(CoordspaceError):
             f"s2 = {self.s2:.6g}): {constraint}: {message}")
 
 
-def stage_times(sigma: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Time at each knot [s], shape (K+1,), for constant σ̈ between knots."""
+def stage_durations(sigma: np.ndarray, x: np.ndarray,
+                    ddsigma: np.ndarray | None = None) -> np.ndarray:
+    """Duration [s] of each stage, shape (K,) (see the module notes).
+
+    Args:
+        sigma: Knots, shape (K+1,).
+        x: σ̇² at the knots [1/s²], shape (K+1,).
+        ddsigma: σ̈ at the start and end of each stage [1/s²], shape (K, 2); None for
+            stages of constant σ̈.
+    """
+    h = np.diff(sigma)
     root = np.sqrt(np.maximum(x, 0.0))
-    dt = 2.0 * np.diff(sigma) / (root[:-1] + root[1:])
-    return np.concatenate(([0.0], np.cumsum(dt)))
+    b = 0.5 * (root[:-1] + root[1:])
+    a = np.zeros_like(h) if ddsigma is None else (ddsigma[:, 0] - ddsigma[:, 1]) / 12.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # a T² + b T = h, the root that tends to h / b as a → 0, in a stable form
+        disc = np.sqrt(np.maximum(b * b + 4.0 * a * h, 0.0))
+        out = 2.0 * h / (b + disc)
+    return np.where(np.isfinite(out) & (out >= 0), out, np.inf)
+
+
+def stage_times(sigma: np.ndarray, x: np.ndarray,
+                ddsigma: np.ndarray | None = None) -> np.ndarray:
+    """Time at each knot [s], shape (K+1,) (see :func:`stage_durations`)."""
+    return np.concatenate(([0.0], np.cumsum(stage_durations(sigma, x, ddsigma))))
 
 
 @dataclass(frozen=True)
 class PhaseSolution:
-    """A time scaling as knots of (σ, σ̇²) with constant σ̈ in between.
+    """A time scaling as knots of (σ, σ̇²), with stages of the kinds of the module notes.
 
     Attributes:
         method: Name of the method that produced it.
         sigma: Knots, shape (K+1,), from 0 to 1.
         x: σ̇² at the knots [1/s²], shape (K+1,).
-        u: σ̈ on each stage [1/s²], shape (K,).
+        u: Mean σ̈ of each stage, (x_{k+1} − x_k) / 2Δσ_k [1/s²], shape (K,): the stage's σ̈
+            when ``ddsigma`` is None.
         controllable: The controllable sets [x_lo, x_hi] at the knots, shape (K+1, 2),
             where the method computes them (reachability), else None.
         max_velocity: The largest admissible σ̇² at the knots (the maximum-velocity curve),
             shape (K+1,), where the method computes it, else None.
         info: Method-specific figures (iterations, error estimates, timings).
+        ddsigma: σ̈ at the start and end of each stage [1/s²], shape (K, 2), for quintic
+            stages; None for stages of constant σ̈.
     """
 
     method: str
@@ -69,13 +105,79 @@ class PhaseSolution:
     controllable: np.ndarray | None = None
     max_velocity: np.ndarray | None = None
     info: dict = field(default_factory=dict, compare=False)
+    ddsigma: np.ndarray | None = None
 
     @property
     def t(self) -> np.ndarray:
         """Time at the knots [s], shape (K+1,)."""
-        return stage_times(self.sigma, self.x)
+        return stage_times(self.sigma, self.x, self.ddsigma)
 
     @property
     def duration(self) -> float:
         """Total time [s]."""
         return float(self.t[-1])
+
+    @property
+    def stage_ddsigma(self) -> np.ndarray:
+        """σ̈ at the start and end of each stage [1/s²], shape (K, 2)."""
+        if self.ddsigma is not None:
+            return self.ddsigma
+        return np.stack((self.u, self.u), axis=1)
+
+    def slowed(self, factor: float) -> PhaseSolution:
+        """The same path motion, every time stretched by ``factor`` ≥ 1.
+
+        σ̇ → σ̇ / k and σ̈ → σ̈ / k²: each stage takes k times as long.
+        """
+        k2 = factor * factor
+        return PhaseSolution(self.method, self.sigma, self.x / k2, self.u / k2,
+                             self.controllable, self.max_velocity, dict(self.info),
+                             None if self.ddsigma is None else self.ddsigma / k2)
+
+    def state_at(self, t: np.ndarray, stage: np.ndarray | None = None
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """σ, σ̇, σ̈ at times ``t`` [s] in [0, duration], and the stage of each, shape (N,).
+
+        Args:
+            t: Times [s], shape (N,).
+            stage: The stage of each time, shape (N,); None: located right-continuously
+                (a knot's instant belongs to the stage that starts there). The last
+                instant is the last knot exactly.
+        """
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        tk, sk = self.t, self.sigma
+        xk = np.maximum(self.x, 0.0)
+        k = np.searchsorted(tk, t, side="right") - 1 if stage is None else np.asarray(stage)
+        k = np.clip(k, 0, len(sk) - 2)
+        tau = np.maximum(t - tk[k], 0.0)
+        v0 = np.sqrt(xk[k])
+        if self.ddsigma is None:
+            u = self.u[k]
+            sigma = sk[k] + v0 * tau + 0.5 * u * tau**2
+            dsigma = v0 + u * tau
+            ddsigma = u.copy()
+        else:
+            sigma, dsigma, ddsigma = _quartic(sk[k], v0, np.sqrt(xk[k + 1]),
+                                              self.ddsigma[k, 0], self.ddsigma[k, 1],
+                                              tk[k + 1] - tk[k], tau)
+        sigma = np.clip(sigma, sk[k], sk[k + 1])
+        dsigma = np.maximum(dsigma, 0.0)
+        end = t >= tk[-1]
+        sigma[end], dsigma[end] = sk[-1], np.sqrt(xk[-1])
+        if self.ddsigma is not None:
+            ddsigma[end] = self.ddsigma[-1, 1]
+        return sigma, dsigma, ddsigma, k
+
+
+def _quartic(s0, v0, v1, a0, a1, T, tau):
+    """σ, σ̇, σ̈ at τ of the stage whose σ̇ is the cubic Hermite of (v0, a0) and (v1, a1)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dv = v1 - v0
+        p = np.where(T > 0, (3.0 * dv - (2.0 * a0 + a1) * T) / T**2, 0.0)
+        q = np.where(T > 0, (-2.0 * dv + (a0 + a1) * T) / T**3, 0.0)
+    p = np.where(np.isfinite(p), p, 0.0)
+    q = np.where(np.isfinite(q), q, 0.0)
+    dsigma = v0 + tau * (a0 + tau * (p + tau * q))
+    sigma = s0 + tau * (v0 + tau * (0.5 * a0 + tau * (p / 3.0 + tau * 0.25 * q)))
+    ddsigma = a0 + tau * (2.0 * p + tau * 3.0 * q)
+    return sigma, dsigma, ddsigma

@@ -23,10 +23,12 @@ vectorised call over all σ, no per-point callbacks.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from coordspace.scenario import Scenario
+from coordspace.timing.stops import CurveEvents, curve_events
 
 __all__ = ["CoupledSystem", "SystemLimits", "SystemSample"]
 
@@ -139,6 +141,10 @@ class CoupledSystem:
         scenario: The scenario (its joint paths give θ(s), θ'(s), θ''(s)).
         curve: Any object with ``evaluate(sigma)`` returning s1, s2, ds1, ds2, dds1, dds2
             (a :class:`~coordspace.timing.curve.CoordinationCurve`).
+
+    Its :attr:`breakpoints` and :attr:`stops` (see :mod:`~coordspace.timing.stops`) are the
+    one place that decides where the coefficients may jump and where σ̇ must be 0; every
+    time-scaling method and the audit use them.
     """
 
     def __init__(self, scenario: Scenario, curve):
@@ -173,16 +179,45 @@ class CoupledSystem:
             cat["robot"].astype(int), cat["joint"].astype(int),
             (self.scenario.robots[0].name, self.scenario.robots[1].name))
 
-    def evaluate(self, sigma: np.ndarray) -> SystemSample:
-        """Coefficients and joint motion at curve parameters ``sigma`` in [0, 1], shape (N,)."""
+    @cached_property
+    def events(self) -> CurveEvents:
+        """Breakpoints, stops and the robots' passages through their paths' corners."""
+        return curve_events(self.curve, self.paths)
+
+    @property
+    def breakpoints(self) -> np.ndarray:
+        """σ where the coefficients may jump, from 0 to 1, shape (B,)."""
+        return self.events.breakpoints
+
+    @property
+    def stops(self) -> np.ndarray:
+        """Interior σ where σ̇ must be 0 (curve corners, corners of the paths), shape (S,)."""
+        return self.events.stops
+
+    def evaluate(self, sigma: np.ndarray, side: str = "right") -> SystemSample:
+        """Coefficients and joint motion at curve parameters ``sigma`` in [0, 1], shape (N,).
+
+        Args:
+            sigma: Curve parameters, shape (N,).
+            side: ``"right"`` (where derivatives jump, those of the following piece) or
+                ``"left"`` (those of the preceding piece: the curve and the paths are
+                evaluated one floating-point step before σ and s_r, so that the left-hand
+                limits are seen exactly at breakpoints of either).
+        """
+        if side not in ("right", "left"):
+            raise ValueError(f"side must be 'right' or 'left', got {side!r}")
         sigma = np.atleast_1d(np.asarray(sigma, dtype=float))
-        cs = self.curve.evaluate(sigma)
+        at = sigma if side == "right" else np.maximum(np.nextafter(sigma, -np.inf), 0.0)
+        cs = self.curve.evaluate(at)
         s = np.stack((cs.s1, cs.s2), axis=1)
         ds = np.stack((cs.ds1, cs.ds2), axis=1)
         dds = np.stack((cs.dds1, cs.dds2), axis=1)
         cols = {k: [] for k in ("q", "dq", "ddq", "a", "b", "c", "v")}
         for r, (path, arm) in enumerate(zip(self.paths, self.arms, strict=True)):
-            jp = path.evaluate(np.clip(s[:, r], 0.0, 1.0))
+            s_r = np.clip(s[:, r], 0.0, 1.0)
+            if side == "left":
+                s_r = np.maximum(np.nextafter(s_r, -np.inf), 0.0)
+            jp = path.evaluate(s_r)
             q = jp.q
             dq = jp.dq * ds[:, r, None]
             ddq = jp.ddq * ds[:, r, None] ** 2 + jp.dq * dds[:, r, None]

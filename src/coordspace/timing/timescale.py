@@ -11,50 +11,50 @@ solution (the one toppra computes at the same grid).
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
 from coordspace.exceptions import ModelError
 from coordspace.scenario import Scenario
+from coordspace.timing.audit import worst_ratio
 from coordspace.timing.constraints import LinearConstraints, linear_constraints
 from coordspace.timing.solution import PhaseSolution
-from coordspace.timing.system import CoupledSystem
+from coordspace.timing.system import CoupledSystem, SystemSample
 from coordspace.timing.trajectory import Trajectory
 
-__all__ = ["METHODS", "time_scale", "timing_grid"]
+__all__ = ["METHODS", "reachability_constraints", "time_scale", "timing_grid"]
 
 METHODS = ("auto", "reachability", "integration", "dynamic_programming")
 
 
-def timing_grid(curve, gridpoints: int) -> np.ndarray:
-    """Uniform knots in σ with the curve's breakpoints and corners added, shape (≈ N,)."""
+def timing_grid(system: CoupledSystem, gridpoints: int) -> np.ndarray:
+    """Uniform knots in σ with the system's breakpoints and stops added, shape (≈ N,)."""
     if gridpoints < 2:
         raise ModelError("gridpoints", gridpoints, "must be ≥ 2")
-    extra = [np.asarray(getattr(curve, name, ()), dtype=float) for name in ("breakpoints",
-                                                                            "corners")]
-    return np.unique(np.clip(np.concatenate([np.linspace(0.0, 1.0, gridpoints), *extra]),
-                             0.0, 1.0))
+    return np.unique(np.clip(np.concatenate([np.linspace(0.0, 1.0, gridpoints),
+                                             system.breakpoints, system.stops]), 0.0, 1.0))
 
 
-def _with_corner_stops(cons: LinearConstraints, curve) -> LinearConstraints:
-    corners = np.asarray(getattr(curve, "corners", ()), dtype=float)
-    if not len(corners):
-        return cons
-    x_max = cons.x_max.copy()
-    x_max[np.isin(cons.sigma, corners)] = 0.0
-    return dataclasses.replace(cons, x_max=x_max)
+def reachability_constraints(system: CoupledSystem,
+                             gridpoints: int) -> tuple[SystemSample, LinearConstraints]:
+    """The system on its timing grid, and its constraints for TOPP-RA.
 
-
-def _with_left_limits(system, sample, curve) -> LinearConstraints:
-    """The constraints, with left-hand limits at the knots where the curve has breakpoints."""
+    Where the system has interior breakpoints the constraints carry the left-hand rows at
+    the knots (the end of each stage sees its own piece); at the system's stops x_max = 0.
+    """
+    grid = timing_grid(system, gridpoints)
+    sample = system.evaluate(grid)
     cons = linear_constraints(sample, system.limits)
-    inner = np.asarray(getattr(curve, "breakpoints", ()), dtype=float)
-    if not np.any((inner > 0) & (inner < 1)):
-        return cons
-    sigma = sample.sigma
-    left = np.concatenate(([sigma[0]], np.nextafter(sigma[1:], -np.inf)))
-    left = np.maximum(left, np.concatenate(([sigma[0]], sigma[:-1])))
-    return cons.with_left(linear_constraints(system.evaluate(left), system.limits))
+    inner = system.breakpoints
+    if np.any((inner > 0) & (inner < 1)):
+        cons = cons.with_left(linear_constraints(system.evaluate(grid, side="left"),
+                                                 system.limits))
+    if len(system.stops):
+        x_max = cons.x_max.copy()
+        x_max[np.isin(grid, system.stops)] = 0.0
+        cons = dataclasses.replace(cons, x_max=x_max)
+    return sample, cons
 
 
 def _free_ends(sample, x0: float, x1: float):
@@ -160,12 +160,11 @@ def time_scale(
             raise ModelError(name, value, "must be ≥ 0 [1/s]")
     system = CoupledSystem(scenario, curve)
     x0, x1 = float(start_speed) ** 2, float(end_speed) ** 2
-    if method in ("auto", "reachability"):
-        sample = system.evaluate(timing_grid(curve, gridpoints))
-        cons = _with_corner_stops(_with_left_limits(system, sample, curve), curve)
-        if method == "auto":
-            method = "integration" if cons.nonlinear else "reachability"
+    requested = method
+    if method == "auto":
+        method = "integration"
     if method == "reachability":
+        sample, cons = reachability_constraints(system, gridpoints)
         if cons.nonlinear:
             raise ModelError(
                 "method", method,
@@ -187,37 +186,43 @@ def time_scale(
         from coordspace.timing.dynamic_programming import solve_dynamic_programming
 
         solution = solve_dynamic_programming(system, x_start=x0, x_end=x1, **options)
+    solution.info["method_requested"] = requested
     trajectory = Trajectory.from_solution(system, solution)
     if method != "reachability" and continuous:
-        trajectory = _stretched_until_audited(system, trajectory)
+        trajectory = _least_stretch(system, trajectory)
     return trajectory
 
 
-def _stretched_until_audited(system, trajectory: Trajectory, tolerance: float = 1e-9):
-    """The trajectory slowed down uniformly, by the least factor found, until it audits.
+def _least_stretch(system: CoupledSystem, trajectory: Trajectory, per_stage: int = 16,
+                   precision: float = 1e-10) -> Trajectory:
+    """The trajectory slowed down uniformly by the least factor k ≥ 1 that meets every limit.
 
-    The stages of these methods hold constant σ̈, which follows the exact bang-bang σ̈
-    only to first order in the step: a limit met at the knots can be exceeded slightly
-    between them. Slowing down by k (σ̇ → σ̇/k, σ̈ → σ̈/k²) shrinks the inertial torques by
-    k² and raises torque–speed bounds, so a small k restores every limit; it is found by
-    bisection (to 1e-6) and recorded in ``solution.info["time_stretch"]``.
+    The integration method's stages follow the exact bang-bang σ̈ to high order, but its
+    coefficients are splines and its steps have a tolerance, so a limit met at the knots can
+    be exceeded by a hair between them (dynamic programming's stages: first order in the
+    step). Slowing down by k (σ̇ → σ̇/k, σ̈ → σ̈/k²) shrinks the inertial torques by k² and
+    raises torque–speed bounds, so a small k restores every limit. The audit's states are
+    evaluated once; the ratios for each trial k follow from them without re-evaluating the
+    system. k is found by bisection to ``precision`` and recorded in
+    ``solution.info["time_stretch"]`` (1 when nothing is exceeded); a violation that slowing
+    down cannot mend (e.g. a holding torque) is left for the audit to report.
     """
-    if trajectory.audit(tolerance=tolerance).passed:
-        trajectory.solution.info["time_stretch"] = 1.0
-        return trajectory
+    states = trajectory.audit_states(per_stage)
+    limits = system.limits
     sol = trajectory.solution
-
-    def stretched(k: float) -> Trajectory:
-        info = {**sol.info, "time_stretch": k, "duration_unstretched": sol.duration}
-        return Trajectory.from_solution(system, dataclasses.replace(
-            sol, x=sol.x / k**2, u=sol.u / k**2, info=info))
-
-    lo, hi = 1.0, 1.01
-    while not stretched(hi).audit(tolerance=tolerance).passed:
-        lo, hi = hi, 1.0 + 2 * (hi - 1.0)
+    first = worst_ratio(states, limits)
+    if first <= 1.0:
+        sol.info["time_stretch"] = 1.0
+        return trajectory
+    lo, hi = 1.0, max(math.sqrt(first), 1.0 + precision)
+    while worst_ratio(states, limits, hi) > 1.0:
+        lo, hi = hi, 1.0 + 2.0 * (hi - 1.0)
         if hi > 1.5:
+            sol.info["time_stretch"] = 1.0
             return trajectory  # cannot be mended by slowing down (e.g. gravity-bound)
-    while hi - lo > 1e-6:
-        mid = (lo + hi) / 2
-        lo, hi = (lo, mid) if stretched(mid).audit(tolerance=tolerance).passed else (mid, hi)
-    return stretched(hi)
+    while hi - lo > precision:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if worst_ratio(states, limits, mid) <= 1.0 else (mid, hi)
+    slowed = sol.slowed(hi)
+    slowed.info.update(time_stretch=hi, duration_unstretched=sol.duration)
+    return Trajectory.from_solution(system, slowed)

@@ -14,10 +14,13 @@ import numpy as np
 from coordspace.exceptions import ModelError
 from coordspace.timing.audit import (
     AuditReport,
+    AuditStates,
     ConstraintRatios,
     SaturationReport,
+    audit_report,
     constraint_ratios,
 )
+from coordspace.timing.continuity import velocity_continuity
 from coordspace.timing.solution import PhaseSolution
 from coordspace.timing.system import CoupledSystem
 
@@ -68,8 +71,9 @@ class TrajectorySample:
     ratios: ConstraintRatios = field(repr=False)
 
 
-def _motion(system: CoupledSystem, t, sigma, dsigma, ddsigma) -> TrajectorySample:
-    smp = system.evaluate(sigma)
+def _motion(system: CoupledSystem, t, sigma, dsigma, ddsigma,
+            side: str = "right") -> TrajectorySample:
+    smp = system.evaluate(sigma, side=side)
     tau = smp.torque(ddsigma, dsigma)
     dq = smp.dq * dsigma[:, None]
     ddq = smp.dq * ddsigma[:, None] + smp.ddq * dsigma[:, None] ** 2
@@ -106,8 +110,8 @@ class Trajectory:
         """The trajectory of ``solution`` on ``system``."""
         t = solution.t
         x = np.maximum(solution.x, 0.0)
-        u = np.diff(x) / (2 * np.diff(solution.sigma))
-        ddsigma = np.append(u, u[-1])
+        stage = solution.stage_ddsigma
+        ddsigma = np.append(stage[:, 0], stage[-1, 1])
         knots = _motion(system, t, solution.sigma, np.sqrt(x), ddsigma)
         curve = system.curve
         label = curve.label if hasattr(curve, "label") else str(curve)
@@ -135,17 +139,8 @@ class Trajectory:
         if np.any(~np.isfinite(t)) or np.any(t < 0) or np.any(t > duration * (1 + 1e-12)):
             raise ModelError("t", t[(t < 0) | (t > duration) | ~np.isfinite(t)][0],
                              f"must lie in [0, {duration:.6g}] s")
-        sol = self.solution
-        tk, sk, xk = self.knots.t, sol.sigma, np.maximum(sol.x, 0.0)
-        u = np.diff(xk) / (2 * np.diff(sk))
-        k = np.clip(np.searchsorted(tk, t, side="right") - 1, 0, len(u) - 1)
-        tau = t - tk[k]
-        v0 = np.sqrt(xk[k])
-        sigma = np.clip(sk[k] + v0 * tau + 0.5 * u[k] * tau**2, sk[k], sk[k + 1])
-        dsigma = np.maximum(v0 + u[k] * tau, 0.0)
-        end = t >= tk[-1]  # the last instant is the last knot exactly
-        sigma[end], dsigma[end] = sk[-1], np.sqrt(xk[-1])
-        return _motion(self.system, t, sigma, dsigma, u[k])
+        sigma, dsigma, ddsigma, _ = self.solution.state_at(t)
+        return _motion(self.system, t, sigma, dsigma, ddsigma)
 
     def sample(self, rate_hz: float = 1000.0) -> TrajectorySample:
         """The motion at ``rate_hz`` from t = 0, with a last row at t = duration."""
@@ -175,27 +170,44 @@ class Trajectory:
         r = self.knots.ratios
         return r.names, r.ratio >= 1.0 - tolerance
 
+    def audit_states(self, per_stage: int = 16) -> tuple[AuditStates, AuditStates]:
+        """The states the audit checks: inside every stage, and at every stage's end.
+
+        Returns:
+            The motion at ``per_stage`` instants evenly spread in time over every stage
+            (its start included), and at the end of every stage, seen from that stage
+            (its σ̈ and the left-hand coefficients, which differ from the next stage's at
+            breakpoints).
+        """
+        tk, sol = self.t, self.solution
+        frac = np.arange(per_stage) / per_stage
+        t = (tk[:-1, None] + np.diff(tk)[:, None] * frac[None, :]).ravel()
+        sigma, dsigma, ddsigma, _ = sol.state_at(t)
+        inner = AuditStates(t, self.system.evaluate(sigma), dsigma, ddsigma)
+        ends = AuditStates(tk[1:], self.system.evaluate(sol.sigma[1:], side="left"),
+                           self.knots.dsigma[1:], sol.stage_ddsigma[:, 1])
+        return inner, ends
+
     def audit(self, per_stage: int = 16, tolerance: float = 1e-9) -> AuditReport:
-        """Check every limit in continuous time on a dense resampling of the exact motion."""
-        dense = self.dense(per_stage)
-        ratio = dense.ratios.ratio
-        i, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
-        by_kind = dense.ratios.max_by_kind()
-        return AuditReport(float(ratio[i, j]), dense.ratios.names[j], float(dense.t[i]),
-                           by_kind["torque"], by_kind["velocity"], by_kind["path_speed"],
-                           by_kind["acceleration"], len(dense.t), tolerance)
+        """Check every limit in continuous time, and that no joint velocity jumps.
+
+        Limits are checked on a dense resampling of the exact motion (``per_stage`` instants
+        per stage and every stage's end); velocity continuity at every knot and every
+        corner of the paths (:func:`~coordspace.timing.continuity.velocity_continuity`).
+        """
+        return audit_report(self.system, self.audit_states(per_stage), tolerance,
+                            velocity_continuity(self))
 
     def saturation(self, tolerance: float = 1e-6) -> SaturationReport:
         """Fractions of the time with a torque saturated, only a velocity limit, or neither.
 
-        A stage (constant σ̈ between two knots) counts as saturated when a torque is at its
-        limit (ratio ≥ 1 − tolerance) at its start or its end, both taken with the stage's σ̈;
+        A stage (between two knots) counts as saturated when a torque is at its limit
+        (ratio ≥ 1 − tolerance) at its start or its end, both taken with the stage's σ̈;
         each stage weighs its duration.
         """
         sol, knots = self.solution, self.knots
-        u = knots.ddsigma[:-1]
-        end = constraint_ratios(self.system.evaluate(sol.sigma[1:]), self.system.limits,
-                                knots.dsigma[1:], u)
+        end = constraint_ratios(self.system.evaluate(sol.sigma[1:], side="left"),
+                                self.system.limits, knots.dsigma[1:], sol.stage_ddsigma[:, 1])
         start = knots.ratios.ratio[:-1]
         near = (start >= 1.0 - tolerance) | (end.ratio >= 1.0 - tolerance)
         kinds = np.array(end.kinds)
