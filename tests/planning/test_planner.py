@@ -13,7 +13,8 @@ import pytest
 from coordspace.cspace import CoordinationSpace, clearance_along
 from coordspace.exceptions import EndpointCollisionError, NoCoordinationError
 from coordspace.io import demo_scenario_path, load_scenario
-from coordspace.planning import plan, solo_durations, solo_motions
+from coordspace.planning import SoloCurve, plan, solo_durations, solo_motions
+from coordspace.timing import time_scale
 
 sys.path.insert(0, str(Path(__file__).parents[1] / "cspace"))
 from scenarios import two_arm_scenario
@@ -51,11 +52,19 @@ def test_planned_curve_is_certified_and_the_trajectory_audited(demo_plan):
 
 
 def test_lower_bound_is_the_slower_solo_optimum(demo_plan):
-    fine = solo_durations(load_scenario(demo_scenario_path()), 4000)
-    coarse = solo_motions(load_scenario(demo_scenario_path()), 1000)
-    assert all(c.duration >= f for c, f in zip(coarse, fine, strict=True))
-    assert demo_plan.lower_bound == pytest.approx(max(fine), rel=1e-12)
-    assert demo_plan.solo_durations == pytest.approx(fine, rel=1e-12)
+    sc = load_scenario(demo_scenario_path())
+    exact = solo_durations(sc)
+    motions = solo_motions(sc)
+    assert all(m.duration >= t for m, t in zip(motions, exact, strict=True))
+    assert demo_plan.lower_bound == pytest.approx(max(exact), rel=1e-12)
+    assert demo_plan.solo_durations == pytest.approx(exact, rel=1e-12)
+    # independent: TOPP-RA on a grid approaches T* from above at first order, so the exact
+    # optimum lies below the grids' durations, at about a third of the last step beyond
+    for r, t in enumerate(exact):
+        coarse, fine = (time_scale(sc, SoloCurve(r), method="reachability", gridpoints=n,
+                                   continuous=False).duration for n in (2000, 8000))
+        assert t < fine < coarse
+        assert 0.2 <= (fine - t) / (coarse - fine) <= 0.5
 
 
 def test_compatible_solo_motions_are_the_answer():

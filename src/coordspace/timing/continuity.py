@@ -7,14 +7,20 @@ ds_r/dσ > 0 (θ′ jumps there). A robot can only pass such a point at rest. Th
 checks a trajectory for both, independently of where the time scaling put its stops:
 
 * **knots**: at every interior knot, q̇ from the left (the preceding stage, evaluated one
-  floating-point step before the knot) against q̇ from the right;
-* **corners**: for every corner c of each robot's path, the robot's joint velocities where
-  its s_r reaches c, from both sides (θ′(c−) and θ′(c+)): at the knots within
-  :data:`~coordspace.timing.stops.SNAP` of c, or, where s_r crosses c inside a stage, at
-  the crossing instant (bisection in time on the exact motion).
-
-A velocity counts as 0, and a jump as none, when it is at most ``1e-9`` times the joint's
-velocity limit (the larger bound), or ``1e-9`` rad/s where the joint has none.
+  floating-point step before the knot) against q̇ from the right. A jump counts as none
+  when it is at most ``1e-9`` times the joint's velocity limit (the larger bound), or
+  ``1e-9`` rad/s where the joint has none.
+* **corners**: for every corner c of each robot's path, the robot's speed ṡ_r where its
+  s_r reaches c: at the knots that lie at c (within 4 units in the last place of c), from
+  both sides, and, where s_r crosses c inside a stage, at the crossing instant (bisection
+  in time on the exact motion). Floating point resolves s only to its last place, so a
+  robot that comes to rest exactly at c still shows a speed of about
+  :math:`\sqrt{2 |\ddot s_r| \,\varepsilon}` where s first rounds to c: the robot counts as at
+  rest when :math:`\dot s_r^2 \le 2 |\ddot s_r| (|s_r - c| + 4\varepsilon)`, ε the spacing of
+  floats at c — it could have been at rest at c itself, given its acceleration — or when
+  its joint velocities are within the jump tolerance. Passing a corner at any real speed
+  fails (at 1e-3 of the path per second the margin is exceeded by eight orders of
+  magnitude). At such points the knot check leaves that robot's joints to this check.
 """
 
 from __future__ import annotations
@@ -22,8 +28,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
-from coordspace.timing.stops import SNAP
 
 __all__ = ["ContinuityReport", "VelocityEvent", "velocity_continuity"]
 
@@ -118,7 +122,7 @@ def _worst(kind, values, t, s, limits, tol, columns) -> VelocityEvent | None:
 
 
 def _crossing(trajectory, robot: int, corner: float, t_lo: float, t_hi: float) -> float:
-    """The instant in [t_lo, t_hi] where robot ``robot``'s s reaches ``corner`` (bisection)."""
+    """The first instant in [t_lo, t_hi] where robot ``robot``'s s reaches ``corner``."""
     curve, sol = trajectory.system.curve, trajectory.solution
     lo, hi = t_lo, t_hi
     for _ in range(60):
@@ -131,14 +135,31 @@ def _crossing(trajectory, robot: int, corner: float, t_lo: float, t_hi: float) -
     return hi
 
 
-def _corner_velocities(trajectory, robot: int, corner: float, t: float):
-    """|q̇| of the robot's joints at instant t on both sides of its corner, shape (2, n)."""
-    sigma, dsigma, _, _ = trajectory.solution.state_at(np.array([t]))
+def _path_motion(trajectory, robot: int, t: float) -> tuple[float, float, float]:
+    """s_r, ṡ_r and s̈_r at instant t on the exact motion."""
+    sigma, dsigma, ddsigma, _ = trajectory.solution.state_at(np.array([t]))
     smp = trajectory.system.curve.evaluate(sigma)
-    speed = abs(float((smp.ds1, smp.ds2)[robot][0] * dsigma[0]))  # ṡ_r
-    path = trajectory.system.paths[robot]
+    s, ds, dds = ((smp.s1, smp.ds1, smp.dds1) if robot == 0 else (smp.s2, smp.ds2, smp.dds2))
+    return (float(s[0]), float(ds[0] * dsigma[0]),
+            float(dds[0] * dsigma[0] ** 2 + ds[0] * ddsigma[0]))
+
+
+def _rest_event(path, limits, tol, cols, corner, t, s, speed, accel) -> VelocityEvent:
+    """The worst joint's velocity at a corner and the tolerance that rest allows there."""
     sides = np.array([np.nextafter(corner, -np.inf), corner])
-    return np.abs(path.evaluate(sides).dq) * speed
+    slope = np.abs(path.evaluate(sides).dq).max(axis=0)  # |θ′_j| on either side
+    velocity = slope * abs(speed)
+    reach = 2.0 * abs(accel) * (abs(s - corner) + 4.0 * np.spacing(corner))
+    allowed = np.sqrt(tol[cols] ** 2 + slope**2 * reach)
+    j = int(np.argmax(velocity / allowed))
+    k = int(cols[j])
+    r = int(limits.robot[k])
+    return VelocityEvent("corner", r, limits.names[r], int(limits.joint[k]), float(t), float(s),
+                         float(velocity[j]), float(allowed[j]))
+
+
+def _near(s_r: np.ndarray, corner: float) -> np.ndarray:
+    return np.abs(s_r - corner) <= 4.0 * np.spacing(corner)
 
 
 def velocity_continuity(trajectory) -> ContinuityReport:
@@ -146,34 +167,38 @@ def velocity_continuity(trajectory) -> ContinuityReport:
     system, knots = trajectory.system, trajectory.knots
     limits = system.limits
     tol = _tolerances(limits)
-    sigma, dsigma = knots.sigma, knots.dsigma
+    sigma, dsigma, ddsigma = knots.sigma, knots.dsigma, knots.ddsigma
     right = np.concatenate([r.dq for r in knots.robots], axis=1)
-    left = system.evaluate(sigma, side="left").dq * dsigma[:, None]
+    right_sample, left_sample = system.evaluate(sigma), system.evaluate(sigma, side="left")
+    left = left_sample.dq * dsigma[:, None]
     s = np.stack([r.s for r in knots.robots], axis=1)
-    inner = slice(1, len(sigma) - 1)
-    columns = np.arange(len(tol))
-    jump = _worst("jump", np.abs(left[inner] - right[inner]), knots.t[inner], s[inner],
-                  limits, tol, columns)
-    events, count = [], 0
-    offset = 0
+    jumps = np.abs(left - right)
+    events, count, offset = [], 0, 0
+    end_dd = np.append(ddsigma[0], trajectory.solution.stage_ddsigma[:, 1])
     for r, path in enumerate(system.paths):
         n = system.n_joints[r]
         cols = np.arange(offset, offset + n)
         offset += n
         s_r = s[:, r]
+        speeds = (right_sample.ds[:, r] * dsigma, left_sample.ds[:, r] * dsigma)
+        accels = (right_sample.dds[:, r] * dsigma**2 + right_sample.ds[:, r] * ddsigma,
+                  left_sample.dds[:, r] * dsigma**2 + left_sample.ds[:, r] * end_dd)
         for c in np.asarray(path.corners, dtype=float):
             count += 1
-            at = np.flatnonzero(np.abs(s_r - c) <= SNAP)
-            if len(at):
-                values = np.maximum(np.abs(left[at][:, cols]), np.abs(right[at][:, cols]))
-                events.append(_worst("corner", values, knots.t[at], s[at], limits, tol, cols))
+            at = np.flatnonzero(_near(s_r, c))
+            jumps[np.ix_(at, cols)] = 0.0  # judged here instead
+            for i in at:
+                for speed, accel in zip(speeds, accels, strict=True):
+                    events.append(_rest_event(path, limits, tol, cols, c, knots.t[i], s_r[i],
+                                              speed[i], accel[i]))
             # crossings strictly inside a stage: s_r jumps over c between two knots
-            for k in np.flatnonzero((s_r[:-1] < c - SNAP) & (s_r[1:] > c + SNAP)):
+            inside = (s_r[:-1] < c) & (s_r[1:] > c) & ~_near(s_r[:-1], c) & ~_near(s_r[1:], c)
+            for k in np.flatnonzero(inside):
                 t_x = _crossing(trajectory, r, c, float(knots.t[k]), float(knots.t[k + 1]))
-                values = _corner_velocities(trajectory, r, c, t_x).max(axis=0)[None, :]
-                point = np.array([[c, c]])
-                events.append(_worst("corner", values, np.array([t_x]), point, limits, tol,
-                                     cols))
-    events = [e for e in events if e is not None]
+                s_x, speed, accel = _path_motion(trajectory, r, t_x)
+                events.append(_rest_event(path, limits, tol, cols, c, t_x, s_x, speed, accel))
+    inner = slice(1, len(sigma) - 1)
+    jump = _worst("jump", jumps[inner], knots.t[inner], s[inner], limits, tol,
+                  np.arange(len(tol)))
     corner = max(events, key=lambda e: e.size / e.tolerance) if events else None
     return ContinuityReport(jump, corner, max(len(sigma) - 2, 0), count)

@@ -38,6 +38,8 @@ SNAP = 1e-12
 #: Largest distance in σ over which a passage is moved onto a breakpoint of the curve.
 _SNAP_SIGMA = 1e-6
 _BISECTIONS = 64
+#: A passage shorter than this in σ is a single point.
+_POINT = 1e-12
 
 
 @dataclass(frozen=True)
@@ -169,6 +171,8 @@ def curve_events(curve, paths) -> CurveEvents:
         for r, b, a, z in zip(robots, targets, ends[0], ends[1], strict=True):
             a = _snap(float(a), b, own, s_own[r], forward=True)
             z = max(_snap(float(z), b, own, s_own[r], forward=False), a)
+            if z - a <= _POINT:
+                z = a  # a crossing, not a wait: first and last σ are neighbouring floats
             before = np.nextafter(a, -np.inf) if a > 0 else a
             _, slopes = _coordinate(curve, np.array([before, z]), r)
             passage = CornerPassage(r, float(b), float(b) in corners[r], a, z,

@@ -178,6 +178,7 @@ def time_scale(
 
             solution = solve_reachability(cons, x_start=x0, x_end=x1, scheme=scheme,
                                           s=sample.s)
+        solution = _at_rest_at_stops(solution, system.stops)
     elif method == "integration":
         from coordspace.timing.integration import solve_integration
 
@@ -191,6 +192,17 @@ def time_scale(
     if method != "reachability" and continuous:
         trajectory = _least_stretch(system, trajectory)
     return trajectory
+
+
+def _at_rest_at_stops(solution: PhaseSolution, stops: np.ndarray) -> PhaseSolution:
+    """The solution with σ̇² exactly 0 at the stops (the LPs leave rounding, ~1e-15 there)."""
+    at = np.isin(solution.sigma, stops)
+    if not at.any() or not np.any(solution.x[at]):
+        return solution
+    x = solution.x.copy()
+    x[at] = 0.0
+    return dataclasses.replace(solution, x=x, u=np.diff(x) / (2.0 * np.diff(solution.sigma)),
+                               info=dict(solution.info))
 
 
 def _least_stretch(system: CoupledSystem, trajectory: Trajectory, per_stage: int = 16,
