@@ -135,7 +135,7 @@ def main() -> int:
               f"{dt_exact:>15.1e} {t_ours * 1e3:>10.2f} {t_top * 1e3:>12.1f} "
               f"{t_top / t_ours:>8.0f}x")
         if n == 1000:
-            speedup = t_top / t_ours
+            speedup, t_top_1000 = t_top / t_ours, t_top
             traj = inst.compute_trajectory()  # toppra's default output: a spline in time
             ts = np.linspace(0, traj.duration, 20001)
             top_violation = torque_violation(system, traj(ts), traj(ts, 1), traj(ts, 2))
@@ -150,27 +150,34 @@ def main() -> int:
     print(f"worst continuous-time torque ratio at N = 1000: toppra's spline output "
           f"{top_violation:.4f} ({(top_violation - 1) * 100:+.2f}%), ours {ours_ratio:.12f}")
 
-    # the integration method against a Richardson-extrapolated reference
-    try:
-        from coordspace.timing.integration import solve_integration
-    except ImportError:  # pragma: no cover
-        print("integration method not available")
-        return 0 if ok else 1
-    # reference: reachability on grids doubling to N = 16000, Richardson-extrapolated with
-    # the convergence order estimated from the last three (it is not a clean 2)
+    # the default (auto: the exact integration) against two references, and its run time
+    from coordspace.timing.integration import solve_integration
+
+    # reachability on grids doubling to N = 16000, Richardson-extrapolated with the
+    # convergence order estimated from the last three (it is not a clean 1)
     grids = (2000, 4000, 8000, 16000)
     durs = [solve_reachability(linear_constraints(system.evaluate(np.linspace(0, 1, n)),
                                                   system.limits)).duration for n in grids]
     d1, d2 = np.diff(durs)[-2], np.diff(durs)[-1]
     order = float(np.log2(d1 / d2)) if d1 * d2 > 0 else 2.0
-    reference = durs[-1] + d2 / (2**order - 1)
-    t_int, t_med, sol = best_of(lambda: solve_integration(system), 5)
-    err = abs(sol.duration - reference) / reference
-    print(f"integration: T = {sol.duration:.10f} s, Richardson reference {reference:.10f} s "
-          f"(estimated order {order:.2f}), "
-          f"relative error {err:.1e} (target 1e-6: {'ok' if err <= 1e-6 else 'MISSED'}), "
-          f"{t_int * 1e3:.2f} ms best, {t_med * 1e3:.2f} ms median "
-          f"(target 5 ms: {'ok' if t_int <= 5e-3 else 'MISSED'})")
+    richardson = durs[-1] + d2 / (2**order - 1)
+    tight = solve_integration(system, knot_tolerance=1e-8, grid_points=1024).duration
+    t_auto, t_auto_med, default = best_of(lambda: time_scale(scenario, curve), 5)
+    t_int, t_med, sol = best_of(lambda: solve_integration(CoupledSystem(scenario, curve)), 5)
+    err_r = abs(default.duration - richardson) / richardson
+    err_t = abs(default.duration - tight) / tight
+    ok_err = max(err_r, err_t) <= 1e-6
+    print(f"default (auto -> {default.method}): T = {default.duration:.10f} s; references: "
+          f"Richardson {richardson:.10f} s (order {order:.2f}), tight integration "
+          f"{tight:.10f} s; relative error {err_r:.1e} / {err_t:.1e} (target 1e-6: "
+          f"{'ok' if ok_err else 'MISSED'}); audit "
+          f"{'passed' if default.audit().passed else 'FAILED'}, time stretch "
+          f"{default.solution.info.get('time_stretch', 1.0) - 1:.1e}")
+    print(f"  run time: solve {t_int * 1e3:.1f} ms best ({t_med * 1e3:.1f} median; target 5 ms: "
+          f"{'ok' if t_int <= 5e-3 else 'MISSED'}), whole time_scale with the continuous "
+          f"audit {t_auto * 1e3:.1f} ms best ({t_auto_med * 1e3:.1f} median); toppra's default "
+          f"at N = 1000 (parameterisation) {t_top_1000 * 1e3:.0f} ms: {t_top_1000 / t_auto:.0f}x "
+          f"(target >= 30x: {'ok' if t_top_1000 / t_auto >= 30 else 'MISSED'})")
     return 0
 
 

@@ -70,6 +70,9 @@ def summary(trajectory, audit, saturation, clearance=None, **extra) -> dict:
     out = {
         "duration_s": trajectory.duration,
         "method": trajectory.method,
+        "method_requested": trajectory.solution.info.get("method_requested",
+                                                          trajectory.method),
+        "time_stretch": trajectory.solution.info.get("time_stretch", 1.0),
         "curve": trajectory.curve,
         "min_clearance_m": None if clearance is None else clearance.lower_bound,
         "sampled_min_clearance_m": None if clearance is None else clearance.sampled_minimum,
@@ -80,6 +83,10 @@ def summary(trajectory, audit, saturation, clearance=None, **extra) -> dict:
         "audit_passed": audit.passed,
         "audit_max_ratio": audit.max_ratio,
         "audit_constraint": audit.constraint,
+        "audit_failures": list(audit.failures),
+        "max_velocity_jump_rad_s": (None if audit.continuity is None
+                                    or audit.continuity.jump is None
+                                    else audit.continuity.jump.size),
         "saturated_fraction": saturation.torque_saturated,
         "velocity_limited_fraction": saturation.velocity_limited,
         "knots": len(trajectory.t),

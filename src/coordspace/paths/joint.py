@@ -287,12 +287,24 @@ class JointPath(ArmPath):
         approx = np.interp(s1, grid, ref)
         q[:, 0] += 2 * np.pi * np.round((approx - q[:, 0]) / (2 * np.pi))
         jac = self.arm.jacobian(q)
-        dq = np.linalg.solve(jac, g.first[..., None])[..., 0]
+        dq = _solve2(jac, g.first)
         rhs = g.second - self.arm.jacobian_dot_qdot(q, dq)
-        ddq = np.linalg.solve(jac, rhs[..., None])[..., 0]
+        ddq = _solve2(jac, rhs)
         if scalar:
             return JointPathSample(q[0], dq[0], ddq[0])
         return JointPathSample(q, dq, ddq)
+
+
+def _solve2(jac: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Solve J x = b for 2×2 Jacobians (N, 2, 2) and right-hand sides (N, 2), by Cramer.
+
+    The Jacobian of a 2-link arm is well conditioned along a path (|sin θ2| is bounded away
+    from 0 by the singularity tolerance), so Cramer's rule is as accurate as LU here.
+    """
+    a, b, c, d = jac[:, 0, 0], jac[:, 0, 1], jac[:, 1, 0], jac[:, 1, 1]
+    det = a * d - b * c
+    return np.stack(((d * rhs[:, 0] - b * rhs[:, 1]) / det,
+                     (a * rhs[:, 1] - c * rhs[:, 0]) / det), axis=1)
 
 
 class JointSpacePath(ArmPath):

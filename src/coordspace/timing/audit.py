@@ -176,6 +176,16 @@ class AuditStates:
     dsigma: np.ndarray
     ddsigma: np.ndarray
 
+    def take(self, index: np.ndarray) -> AuditStates:
+        """The states at some of the instants (an index or a boolean mask over N)."""
+        return AuditStates(self.t[index], self.sample.take(index), self.dsigma[index],
+                           self.ddsigma[index])
+
+    def slowed(self, factor: float) -> AuditStates:
+        """The same states on the motion slowed down by ``factor`` (t·k, σ̇/k, σ̈/k²)."""
+        return AuditStates(self.t * factor, self.sample, self.dsigma / factor,
+                           self.ddsigma / factor**2)
+
     def ratios(self, limits: SystemLimits, stretch: float = 1.0) -> ConstraintRatios:
         """Every constraint's ratio, with time stretched by ``stretch`` (σ̇/k, σ̈/k²)."""
         return constraint_ratios(self.sample, limits, self.dsigma / stretch,

@@ -169,7 +169,7 @@ def velocity_continuity(trajectory) -> ContinuityReport:
     tol = _tolerances(limits)
     sigma, dsigma, ddsigma = knots.sigma, knots.dsigma, knots.ddsigma
     right = np.concatenate([r.dq for r in knots.robots], axis=1)
-    right_sample, left_sample = system.evaluate(sigma), system.evaluate(sigma, side="left")
+    right_sample, left_sample = trajectory.knot_sample("right"), trajectory.knot_sample("left")
     left = left_sample.dq * dsigma[:, None]
     s = np.stack([r.s for r in knots.robots], axis=1)
     jumps = np.abs(left - right)

@@ -22,6 +22,7 @@ vectorised call over all σ, no per-point callbacks.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -62,6 +63,10 @@ class SystemSample:
     b: np.ndarray
     c: np.ndarray
     v: np.ndarray
+
+    def take(self, index: np.ndarray) -> SystemSample:
+        """The sample at some of its points (an index or a boolean mask over N)."""
+        return SystemSample(*(getattr(self, f.name)[index] for f in dataclasses.fields(self)))
 
     def torque(self, ddsigma: np.ndarray, dsigma: np.ndarray) -> np.ndarray:
         """τ for σ̈ and σ̇ of shape (N,) [N m], shape (N, m)."""

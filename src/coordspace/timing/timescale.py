@@ -226,15 +226,30 @@ def _least_stretch(system: CoupledSystem, trajectory: Trajectory, per_stage: int
     if first <= 1.0:
         sol.info["time_stretch"] = 1.0
         return trajectory
+    # bisect on the violating states: slowing down moves each torque towards its value at
+    # rest, c + (τ − c)/k² (a convex combination), so that limits met stay met (checked
+    # on all the states at the end, and bisected on all of them where that fails)
+    near = tuple(s.take(s.ratios(limits).ratio.max(axis=1, initial=0.0) > 1.0)
+                 for s in states)
+    k = _bisect_stretch(near, limits, first, precision)
+    if k is not None and worst_ratio(states, limits, k) > 1.0:
+        k = _bisect_stretch(states, limits, first, precision)
+    if k is None:
+        sol.info["time_stretch"] = 1.0
+        return trajectory  # cannot be mended by slowing down (e.g. gravity-bound)
+    slowed = trajectory.slowed(k)
+    slowed.solution.info.update(time_stretch=k, duration_unstretched=sol.duration)
+    return slowed
+
+
+def _bisect_stretch(states, limits, first: float, precision: float) -> float | None:
+    """The least k ≥ 1 (to ``precision``) with every ratio ≤ 1, or None above 1.5."""
     lo, hi = 1.0, max(math.sqrt(first), 1.0 + precision)
     while worst_ratio(states, limits, hi) > 1.0:
         lo, hi = hi, 1.0 + 2.0 * (hi - 1.0)
         if hi > 1.5:
-            sol.info["time_stretch"] = 1.0
-            return trajectory  # cannot be mended by slowing down (e.g. gravity-bound)
+            return None
     while hi - lo > precision:
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if worst_ratio(states, limits, mid) <= 1.0 else (mid, hi)
-    slowed = sol.slowed(hi)
-    slowed.info.update(time_stretch=hi, duration_unstretched=sol.duration)
-    return Trajectory.from_solution(system, slowed)
+    return hi

@@ -22,7 +22,7 @@ from coordspace.timing.audit import (
 )
 from coordspace.timing.continuity import velocity_continuity
 from coordspace.timing.solution import PhaseSolution
-from coordspace.timing.system import CoupledSystem
+from coordspace.timing.system import CoupledSystem, SystemSample
 
 __all__ = ["RobotMotion", "Trajectory", "TrajectorySample"]
 
@@ -72,8 +72,8 @@ class TrajectorySample:
 
 
 def _motion(system: CoupledSystem, t, sigma, dsigma, ddsigma,
-            side: str = "right") -> TrajectorySample:
-    smp = system.evaluate(sigma, side=side)
+            sample: SystemSample | None = None) -> TrajectorySample:
+    smp = system.evaluate(sigma) if sample is None else sample
     tau = smp.torque(ddsigma, dsigma)
     dq = smp.dq * dsigma[:, None]
     ddq = smp.dq * ddsigma[:, None] + smp.ddq * dsigma[:, None] ** 2
@@ -104,18 +104,50 @@ class Trajectory:
     solution: PhaseSolution
     knots: TrajectorySample
     system: CoupledSystem = field(repr=False, compare=False)
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @classmethod
-    def from_solution(cls, system: CoupledSystem, solution: PhaseSolution) -> Trajectory:
-        """The trajectory of ``solution`` on ``system``."""
+    def from_solution(cls, system: CoupledSystem, solution: PhaseSolution,
+                      knot_sample: SystemSample | None = None) -> Trajectory:
+        """The trajectory of ``solution`` on ``system``.
+
+        Args:
+            system: The coupled system.
+            solution: The time scaling.
+            knot_sample: ``system.evaluate(solution.sigma)``, when already computed.
+        """
         t = solution.t
         x = np.maximum(solution.x, 0.0)
         stage = solution.stage_ddsigma
         ddsigma = np.append(stage[:, 0], stage[-1, 1])
-        knots = _motion(system, t, solution.sigma, np.sqrt(x), ddsigma)
+        sample = system.evaluate(solution.sigma) if knot_sample is None else knot_sample
+        knots = _motion(system, t, solution.sigma, np.sqrt(x), ddsigma, sample)
         curve = system.curve
         label = curve.label if hasattr(curve, "label") else str(curve)
-        return cls(solution.method, label, solution, knots, system)
+        out = cls(solution.method, label, solution, knots, system)
+        out._cache["right"] = sample
+        return out
+
+    def knot_sample(self, side: str = "right") -> SystemSample:
+        """The coupled system at the knots, from the ``"right"`` or the ``"left"``."""
+        if side not in self._cache:
+            self._cache[side] = self.system.evaluate(self.solution.sigma, side=side)
+        return self._cache[side]
+
+    def slowed(self, factor: float) -> Trajectory:
+        """The same motion along the curve with every time stretched by ``factor`` ≥ 1.
+
+        What depends only on σ (the system at the knots, the audit's states) is carried
+        over rather than evaluated again.
+        """
+        out = Trajectory.from_solution(self.system, self.solution.slowed(factor),
+                                       self.knot_sample("right"))
+        for key, value in self._cache.items():
+            if key == "left":
+                out._cache[key] = value
+            elif isinstance(key, tuple) and key[0] == "states":
+                out._cache[key] = tuple(part.slowed(factor) for part in value)
+        return out
 
     @property
     def duration(self) -> float:
@@ -179,13 +211,17 @@ class Trajectory:
             (its σ̈ and the left-hand coefficients, which differ from the next stage's at
             breakpoints).
         """
+        key = ("states", per_stage)
+        if key in self._cache:
+            return self._cache[key]
         tk, sol = self.t, self.solution
         frac = np.arange(per_stage) / per_stage
         t = (tk[:-1, None] + np.diff(tk)[:, None] * frac[None, :]).ravel()
         sigma, dsigma, ddsigma, _ = sol.state_at(t)
         inner = AuditStates(t, self.system.evaluate(sigma), dsigma, ddsigma)
-        ends = AuditStates(tk[1:], self.system.evaluate(sol.sigma[1:], side="left"),
+        ends = AuditStates(tk[1:], self.knot_sample("left").take(slice(1, None)),
                            self.knots.dsigma[1:], sol.stage_ddsigma[:, 1])
+        self._cache[key] = (inner, ends)
         return inner, ends
 
     def audit(self, per_stage: int = 16, tolerance: float = 1e-9) -> AuditReport:
@@ -195,8 +231,11 @@ class Trajectory:
         per stage and every stage's end); velocity continuity at every knot and every
         corner of the paths (:func:`~coordspace.timing.continuity.velocity_continuity`).
         """
-        return audit_report(self.system, self.audit_states(per_stage), tolerance,
-                            velocity_continuity(self))
+        key = ("audit", per_stage, tolerance)
+        if key not in self._cache:
+            self._cache[key] = audit_report(self.system, self.audit_states(per_stage),
+                                            tolerance, velocity_continuity(self))
+        return self._cache[key]
 
     def saturation(self, tolerance: float = 1e-6) -> SaturationReport:
         """Fractions of the time with a torque saturated, only a velocity limit, or neither.
@@ -206,7 +245,7 @@ class Trajectory:
         each stage weighs its duration.
         """
         sol, knots = self.solution, self.knots
-        end = constraint_ratios(self.system.evaluate(sol.sigma[1:], side="left"),
+        end = constraint_ratios(self.knot_sample("left").take(slice(1, None)),
                                 self.system.limits, knots.dsigma[1:], sol.stage_ddsigma[:, 1])
         start = knots.ratios.ratio[:-1]
         near = (start >= 1.0 - tolerance) | (end.ratio >= 1.0 - tolerance)
