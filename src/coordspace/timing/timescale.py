@@ -1,11 +1,24 @@
 """One call for the minimum-time motion along a coordination curve, by any method.
 
-``reachability`` (TOPP-RA, the default) enforces the limits at both ends of every stage and
-then, by default, in continuous time: the exact motion between knots (constant σ̈) is
-checked at interior points of every stage, and where a limit is exceeded the bounds of that
-stage are tightened by the excess and the problem solved again. The result passes the dense
-audit (``Trajectory.audit``) to 1e-9; ``continuous=False`` gives the plain discretised
-solution (the one toppra computes at the same grid).
+Every method stops where the system requires it (:attr:`CoupledSystem.stops`: the curve's
+corners and every corner of a robot's path that the curve passes with ds_r/dσ > 0) and sees
+the coefficients of both sides of every breakpoint.
+
+How ``auto`` chooses: the exact ``integration`` (bang-bang, every kind of limit, the
+converged optimum to ~1e-8 relative), except where the curve stands still at an end at which
+rest is asked (a timed motion pair from rest, e.g. a delay): there σ̇ is free and unbounded,
+which the integration cannot start from, and ``reachability`` is used. The integration's
+and dynamic programming's results are then slowed down by the least factor that meets every
+limit on the audit's dense states (``solution.info["time_stretch"]``, ~1e-7 for the
+integration).
+
+``reachability`` (TOPP-RA) enforces the limits at both ends of every stage and then, by
+default, in continuous time: the exact motion between knots (constant σ̈) is checked at
+interior points of every stage, and where a limit is exceeded the bounds of that stage are
+tightened by the excess and the problem solved again. The result passes the dense audit
+(``Trajectory.audit``) to 1e-9; ``continuous=False`` gives the plain discretised solution (the
+one toppra computes at the same grid), which converges to the optimum at first order in the
+grid's step (0.11 % slower at N = 1000 on the demo).
 """
 
 from __future__ import annotations
@@ -55,6 +68,13 @@ def reachability_constraints(system: CoupledSystem,
         x_max[np.isin(grid, system.stops)] = 0.0
         cons = dataclasses.replace(cons, x_max=x_max)
     return sample, cons
+
+
+def _stands_still_at_an_end(curve, x0: float, x1: float) -> bool:
+    """Whether an end asks for rest where the curve stands still (a free end, see below)."""
+    ends = curve.evaluate(np.array([0.0, 1.0]))
+    still = (np.abs(ends.ds1) <= 1e-12) & (np.abs(ends.ds2) <= 1e-12)
+    return bool((still[0] and x0 == 0) or (still[1] and x1 == 0))
 
 
 def _free_ends(sample, x0: float, x1: float):
@@ -139,14 +159,16 @@ def time_scale(
         scenario: The scenario (arms, paths, limits).
         curve: A :class:`~coordspace.timing.curve.CoordinationCurve`.
         method: ``"reachability"`` (TOPP-RA), ``"integration"`` (exact bang-bang),
-            ``"dynamic_programming"`` (the paper's method) or ``"auto"``: reachability when
-            every constraint is linear in (σ̈, σ̇²), else integration (viscous friction,
-            torque–speed lines).
+            ``"dynamic_programming"`` (the paper's method) or ``"auto"`` (see the module
+            notes: the exact integration, or reachability where the curve stands still at
+            an end). The method used is ``trajectory.method``, the one asked for
+            ``solution.info["method_requested"]``.
         gridpoints: Knots of the σ grid (reachability).
         start_speed: σ̇ at the start [1/s] (0: from rest).
         end_speed: σ̇ at the end [1/s] (0: to rest).
         scheme: ``"interpolation"`` (limits at both ends of each stage) or ``"collocation"``.
-        continuous: Reachability only: tighten until the limits hold between knots too.
+        continuous: Meet the limits between knots too: reachability tightens its stages,
+            the other methods are slowed down by the least factor needed.
         **options: Passed to the integration or dynamic-programming solver.
 
     Raises:
@@ -162,7 +184,7 @@ def time_scale(
     x0, x1 = float(start_speed) ** 2, float(end_speed) ** 2
     requested = method
     if method == "auto":
-        method = "integration"
+        method = "reachability" if _stands_still_at_an_end(curve, x0, x1) else "integration"
     if method == "reachability":
         sample, cons = reachability_constraints(system, gridpoints)
         if cons.nonlinear:
