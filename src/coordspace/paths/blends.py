@@ -17,7 +17,9 @@ of the blend is the intersection of the two pieces offset by r towards the insid
 lines: t ≤ half of the shorter segment), so that the blends of neighbouring corners never
 overlap. Where the requested radius would consume more (or next to an arc, where no tangent
 arc of that radius exists), the radius is reduced to the largest one that fits; the
-:class:`Blend` records the effective radius and that it was clipped.
+:class:`Blend` records the effective radius and that it was clipped. Two blends that would
+leave a sliver (under 0.1 %) of the piece between them, but not nothing, are clipped a
+little more to leave 0.1 % of it: a sliver's direction is inexact.
 
 **Reversals.** A turn of π (within 1e-9 rad) has no tangent arc: it stays a corner (a stop),
 recorded as a :class:`KeptCorner`.
@@ -41,6 +43,7 @@ __all__ = ["REVERSAL_TOLERANCE", "Blend", "BlendedPath", "KeptCorner", "blend_co
 REVERSAL_TOLERANCE = 1e-9
 _TANGENT_TOLERANCE = 1e-9  # [rad] tangency check of a candidate blend
 _SCAN = 64  # radii tried from 0 to the requested one before bisecting to the largest that fits
+_MIN_LEFTOVER = 1e-3  # fraction of a piece left between two blends, unless they consume it all
 
 
 @dataclass(frozen=True)
@@ -131,27 +134,33 @@ def _perp(v: np.ndarray) -> np.ndarray:
     return np.array([-v[1], v[0]])
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> float:
-    return float(a[0] * b[1] - a[1] * b[0])
-
-
 def _turn(t0: np.ndarray, t1: np.ndarray) -> float:
-    return math.atan2(_cross(t0, t1), float(np.dot(t0, t1)))
+    """Signed angle [rad] from direction t0 to t1."""
+    return math.atan2(float(t0[0] * t1[1] - t0[1] * t1[0]), float(np.dot(t0, t1)))
 
 
-def _foot(piece: Piece, centre: np.ndarray, side: float, r: float) -> np.ndarray:
-    """Point where the circle of radius r centred at ``centre`` on ``side`` touches ``piece``."""
+def _foot(piece: Piece, centre: np.ndarray, rel: np.ndarray, side: float,
+          r: float) -> tuple[np.ndarray, np.ndarray]:
+    """Where the circle of radius r centred at ``centre`` on ``side`` touches ``piece``.
+
+    ``rel`` is ``centre`` minus the piece's centre (for an arc), formed without cancellation.
+
+    Returns:
+        The point of contact [m] and the unit direction from ``centre`` to it, each of shape
+        (2,); the direction comes from the piece's own geometry, so that it stays exact
+        however small r is.
+    """
     if isinstance(piece, Line):
         a, u = np.asarray(piece.start), piece.start_tangent
-        return a + float(np.dot(centre - a, u)) * u
+        return a + float(np.dot(centre - a, u)) * u, -side * _perp(u)
     c = np.asarray(piece.center)
-    d = centre - c
-    norm = max(float(np.linalg.norm(d)), 1e-300)
-    # the foot lies on the ray from the piece's centre through the blend's centre, except
+    d = rel / max(float(np.linalg.norm(rel)), 1e-300)
+    # the contact lies on the ray from the piece's centre through the blend's centre, except
     # when the blend (inside the turn, r > R) encloses the piece's circle
     towards = math.copysign(1.0, piece.sweep) == side
+    inside = towards and r < piece.radius
     sign = -1.0 if towards and r > piece.radius else 1.0
-    return c + sign * piece.radius * d / norm
+    return c + sign * piece.radius * d, (d if inside else -d)
 
 
 def _curvature(piece: Piece) -> float:
@@ -193,31 +202,42 @@ def _offset(piece: Piece, side: float, r: float) -> tuple:
     return "circle", np.asarray(piece.center), rho
 
 
-def _intersections(a: tuple, b: tuple) -> list[np.ndarray]:
-    """Intersections of two offset curves (line–circle, circle–line or circle–circle)."""
-    if a[0] == "line" and b[0] == "line":
-        raise AssertionError("line–line blends are closed-form")  # pragma: no cover
-    if a[0] == "circle" and b[0] == "line":
+def _intersections(a: tuple, b: tuple) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Intersections of two offset curves (line–circle, circle–line or circle–circle).
+
+    Returns:
+        For each intersection c: c and its offsets from the centres of ``a`` and ``b`` (for a
+        line, from its point), each formed without cancellation, so that a blend whose centre
+        nearly coincides with a piece's centre still gets an exact direction to its foot.
+    """
+    swap = a[0] == "circle" and b[0] == "line"
+    if swap:
         a, b = b, a
+    out = []
     if a[0] == "line":
         p, u = a[1], a[2]
         c, rho = b[1], b[2]
-        w = p - c
-        half_b = float(np.dot(u, w))
-        disc = half_b * half_b - (float(np.dot(w, w)) - rho * rho)
-        if disc < 0 or rho == 0.0:
-            return []
-        root = math.sqrt(disc)
-        return [p + (-half_b - root) * u, p + (-half_b + root) * u]
-    (c1, r1), (c2, r2) = (a[1], a[2]), (b[1], b[2])
-    d = float(np.linalg.norm(c2 - c1))
-    if d == 0.0 or r1 == 0.0 or r2 == 0.0 or d > r1 + r2 or d < abs(r1 - r2):
-        return []
-    x = (d * d + r1 * r1 - r2 * r2) / (2 * d)
-    h = math.sqrt(max(r1 * r1 - x * x, 0.0))
-    e = (c2 - c1) / d
-    mid = c1 + x * e
-    return [mid + h * _perp(e), mid - h * _perp(e)]
+        n = _perp(u)
+        h = float(np.dot(p - c, n))
+        disc = rho * rho - h * h
+        if disc >= 0 and rho > 0.0:
+            for mu in (-math.sqrt(disc), math.sqrt(disc)):
+                rel = h * n + mu * u
+                out.append((c + rel, c + rel - p, rel))
+    else:
+        (c1, r1), (c2, r2) = (a[1], a[2]), (b[1], b[2])
+        d = float(np.linalg.norm(c2 - c1))
+        if d > 0.0 and r1 > 0.0 and r2 > 0.0 and abs(r1 - r2) <= d <= r1 + r2:
+            x = (d * d + r1 * r1 - r2 * r2) / (2 * d)
+            x2 = (r1 * r1 - r2 * r2 - d * d) / (2 * d)  # x − d, from c2
+            e = (c2 - c1) / d
+            # the height above the line of centres, from the smaller circle (no cancellation)
+            height = math.sqrt(max(r1 * r1 - x * x, 0.0) if r1 <= r2
+                               else max(r2 * r2 - x2 * x2, 0.0))
+            for h in (height, -height):
+                out.append((c1 + x * e + h * _perp(e), x * e + h * _perp(e),
+                            x2 * e + h * _perp(e)))
+    return [(c, rb, ra) for c, ra, rb in out] if swap else out
 
 
 @dataclass(frozen=True)
@@ -227,10 +247,10 @@ class _Fillet:
     after: float  # [m] consumed along the piece after it
 
 
-def _arc_between(centre: np.ndarray, r: float, t0: np.ndarray, t1: np.ndarray,
+def _arc_between(centre: np.ndarray, r: float, d0: np.ndarray, d1: np.ndarray,
                  side: float) -> Arc:
-    a0 = math.atan2(t0[1] - centre[1], t0[0] - centre[0])
-    a1 = math.atan2(t1[1] - centre[1], t1[0] - centre[0])
+    """The arc of radius r about ``centre`` from direction ``d0`` to ``d1``, turning to ``side``."""
+    a0, a1 = math.atan2(d0[1], d0[0]), math.atan2(d1[1], d1[0])
     sweep = (a1 - a0) % (2 * math.pi) if side > 0 else -((a0 - a1) % (2 * math.pi))
     return Arc((float(centre[0]), float(centre[1])), r, a0, sweep)
 
@@ -242,7 +262,7 @@ def _line_line(prev: Line, nxt: Line, turn: float, r: float) -> _Fillet:
     side = math.copysign(1.0, turn)
     p0 = np.asarray(prev.end) - t * u0  # the arc ends at corner + t u1: it sweeps the turn
     centre = p0 + side * r * _perp(u0)
-    a0 = math.atan2(p0[1] - centre[1], p0[0] - centre[0])
+    a0 = math.atan2(u0[1], u0[0]) - side * math.pi / 2  # direction centre → p0, exactly
     return _Fillet(Arc((float(centre[0]), float(centre[1])), r, a0, turn), t, t)
 
 
@@ -250,8 +270,8 @@ def _general(prev: Piece, nxt: Piece, turn: float, r: float) -> _Fillet | None:
     """The blend of radius r next to an arc piece, or None where none of that radius exists."""
     side = math.copysign(1.0, turn)
     best = None
-    for centre in _intersections(_offset(prev, side, r), _offset(nxt, side, r)):
-        f0, f1 = _foot(prev, centre, side, r), _foot(nxt, centre, side, r)
+    for centre, rel0, rel1 in _intersections(_offset(prev, side, r), _offset(nxt, side, r)):
+        (f0, d0), (f1, d1) = _foot(prev, centre, rel0, side, r), _foot(nxt, centre, rel1, side, r)
         before, after = _along(prev, f0, True), _along(nxt, f1, False)
         if not (0.0 < before <= prev.length and 0.0 < after <= nxt.length):
             continue
@@ -259,7 +279,7 @@ def _general(prev: Piece, nxt: Piece, turn: float, r: float) -> _Fillet | None:
         replaced = turn + _curvature(prev) * before + _curvature(nxt) * after
         if replaced * side <= 0 or abs(replaced) >= 2 * math.pi:
             continue
-        arc = _arc_between(centre, r, f0, f1, side)
+        arc = _arc_between(centre, r, d0, d1, side)
         ok = (abs(arc.sweep - replaced) < 1e-6
               and abs(_turn(_tangent_at(prev, f0), arc.start_tangent)) < _TANGENT_TOLERANCE
               and abs(_turn(arc.end_tangent, _tangent_at(nxt, f1))) < _TANGENT_TOLERANCE)
@@ -270,44 +290,46 @@ def _general(prev: Piece, nxt: Piece, turn: float, r: float) -> _Fillet | None:
     return best
 
 
-def _fits(prev: Piece, nxt: Piece, turn: float, r: float) -> _Fillet | None:
+def _fits(prev: Piece, nxt: Piece, turn: float, r: float,
+          budget: tuple[float, float]) -> _Fillet | None:
     fillet = _general(prev, nxt, turn, r)
-    if fillet is None:
-        return None
-    slack = 1 + 1e-12
-    if fillet.before > prev.length / 2 * slack or fillet.after > nxt.length / 2 * slack:
+    if fillet is None or fillet.before > budget[0] or fillet.after > budget[1]:
         return None
     return fillet
 
 
-def _blend_one(prev: Piece, nxt: Piece, turn: float, r: float,
-               index: int) -> tuple[_Fillet, float, bool]:
-    """The blend of one corner: (fillet, effective radius, clipped)."""
+def _blend_one(prev: Piece, nxt: Piece, turn: float, r: float, index: int,
+               budget: tuple[float, float]) -> tuple[_Fillet, float, bool]:
+    """The blend of one corner (fillet, effective radius, clipped), using at most ``budget``."""
     if isinstance(prev, Line) and isinstance(nxt, Line):
-        t_max = min(prev.length, nxt.length) / 2
+        t_max = min(budget)
         t = r * math.tan(abs(turn) / 2)
         if t <= t_max:
             return _line_line(prev, nxt, turn, r), r, False
         r_eff = t_max / math.tan(abs(turn) / 2)
         fillet = _line_line(prev, nxt, turn, r_eff)
         return _Fillet(fillet.arc, t_max, t_max), r_eff, True
-    fillet = _fits(prev, nxt, turn, r)
+    fillet = _fits(prev, nxt, turn, r, budget)
     if fillet is not None:
         return fillet, r, False
     lo, hi = 0.0, r
     for i in range(1, _SCAN + 1):
-        if _fits(prev, nxt, turn, r * i / _SCAN) is None:
+        if _fits(prev, nxt, turn, r * i / _SCAN, budget) is None:
             lo, hi = r * (i - 1) / _SCAN, r * i / _SCAN
             break
     for _ in range(200):
         mid = 0.5 * (lo + hi)
         if mid in (lo, hi):
             break
-        if _fits(prev, nxt, turn, mid) is None:
+        if _fits(prev, nxt, turn, mid, budget) is None:
             hi = mid
         else:
             lo = mid
-    fillet = _fits(prev, nxt, turn, lo) if lo > 0 else None
+    if lo > 0 and _general(prev, nxt, turn, hi) is None:
+        # the limit is where the tangent arc ceases to exist (the offsets touch): there the
+        # feet move like the square root of r, so step back from it to keep them well apart
+        lo *= 1 - 1e-6
+    fillet = _fits(prev, nxt, turn, lo, budget) if lo > 0 else None
     if fillet is None:
         point = tuple(float(v) for v in prev.end)
         raise PathError(
@@ -350,17 +372,32 @@ def blend_corners(path: CartesianPath, radius: float) -> BlendedPath:
     n = len(pieces)
     if radius == 0.0:
         return BlendedPath(path, path, 0.0)
-    fillets: dict[int, tuple[_Fillet, float, bool, float]] = {}
-    reversals: dict[int, float] = {}
+    turns, reversals = {}, {}
     for k in range(1, n):
         turn = _turn(pieces[k - 1].end_tangent, pieces[k].start_tangent)
-        if abs(turn) <= CORNER_ANGLE:
-            continue
         if abs(turn) >= math.pi - REVERSAL_TOLERANCE:
             reversals[k] = turn
-            continue
-        fillet, r_eff, clipped = _blend_one(pieces[k - 1], pieces[k], turn, radius, k)
-        fillets[k] = (fillet, r_eff, clipped, turn)
+        elif abs(turn) > CORNER_ANGLE:
+            turns[k] = turn
+    budgets = {k: (pieces[k - 1].length / 2, pieces[k].length / 2) for k in turns}
+    fillets: dict[int, tuple[_Fillet, float, bool, float]] = {}
+    todo = set(turns)
+    for _ in range(8):
+        for k in todo:
+            fillets[k] = (*_blend_one(pieces[k - 1], pieces[k], turns[k], radius, k,
+                                      budgets[k]), turns[k])
+        # a sliver of a piece left between two blends would have an inexact tangent: leave
+        # at least _MIN_LEFTOVER of the piece there (or nothing)
+        todo = set()
+        for i in (i for i in range(1, n - 1) if i in fillets and i + 1 in fillets):
+            left = pieces[i].length - fillets[i][0].after - fillets[i + 1][0].before
+            if 1e-14 * pieces[i].length < left < _MIN_LEFTOVER * pieces[i].length:
+                cap = pieces[i].length * (0.5 - _MIN_LEFTOVER)
+                budgets[i] = (budgets[i][0], min(budgets[i][1], cap))
+                budgets[i + 1] = (min(budgets[i + 1][0], cap), budgets[i + 1][1])
+                todo |= {i, i + 1}
+        if not todo:
+            break
     new: list[Piece] = []
     arc_at: dict[int, int] = {}  # junction → index of its arc in ``new``
     junction_at: dict[int, int] = {}  # kept junction → index of the piece that starts there
@@ -369,7 +406,7 @@ def blend_corners(path: CartesianPath, radius: float) -> BlendedPath:
         hi = piece.length - (fillets[i + 1][0].before if i + 1 in fillets else 0.0)
         if i in reversals:
             junction_at[i] = len(new)
-        if hi - lo > 1e-12 * piece.length:
+        if hi - lo > 1e-14 * piece.length:  # else both halves are consumed (up to rounding)
             new.append(piece if (lo == 0.0 and hi == piece.length) else piece.sub(lo, hi))
         if i + 1 in fillets:
             arc_at[i + 1] = len(new)
