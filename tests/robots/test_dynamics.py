@@ -10,6 +10,7 @@ import pinocchio as pin
 import pytest
 
 from coordspace.robots import Link, PlanarArm, scara
+from coordspace.robots.dynamics import coefficients
 
 SMALL = 1e-3  # inertia about the axes normal to the joint axis (irrelevant in the plane)
 RTOL = 1e-11
@@ -210,3 +211,21 @@ def test_horizontal_two_link_closed_form():
         cor = [-h * (2 * dq[i, 0] * dq[i, 1] + dq[i, 1] ** 2), h * dq[i, 0] ** 2]
         np.testing.assert_allclose(arm.coriolis(q[i], dq[i]), cor, rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(arm.gravity_torque(q), 0.0)
+
+
+@pytest.mark.parametrize(("n", "gravity"), CASES)
+def test_path_coefficients_match_pinocchio(n, gravity):
+    """a = M q', b = M q'' + C(q, q') q', c = g(q): pinocchio's CRBA, Coriolis matrix, gravity."""
+    rng = np.random.default_rng(5000 + 10 * n + int(gravity))
+    arm = random_arm(rng, n, gravity)
+    model, data = pinocchio_model(arm)
+    q, dq, ddq = random_state(rng, n, 25)
+    a, b, c = coefficients(arm, q, dq, ddq, gravity)
+    for i in range(25):
+        upper = np.triu(pin.crba(model, data, q[i]))
+        mass = upper + np.triu(upper, 1).T
+        np.testing.assert_allclose(a[i], mass @ dq[i], rtol=RTOL, atol=ATOL)
+        cor = pin.computeCoriolisMatrix(model, data, q[i], dq[i]) @ dq[i]
+        np.testing.assert_allclose(b[i], mass @ ddq[i] + cor, rtol=RTOL, atol=ATOL)
+        grav = pin.computeGeneralizedGravity(model, data, q[i])
+        np.testing.assert_allclose(c[i], grav, rtol=RTOL, atol=ATOL)

@@ -15,8 +15,10 @@ J_{\omega,j}`, independently of the recursion.
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
+import numba as nb
 import numpy as np
 
 from coordspace.robots.kinematics import _as_configurations, absolute_angles
@@ -24,7 +26,7 @@ from coordspace.robots.kinematics import _as_configurations, absolute_angles
 if TYPE_CHECKING:
     from coordspace.robots.arm import PlanarArm
 
-__all__ = ["mass_matrix", "rnea"]
+__all__ = ["coefficients", "mass_matrix", "rnea"]
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -104,3 +106,74 @@ def mass_matrix(arm: PlanarArm, q: np.ndarray) -> np.ndarray:
         mass += masses[j] * np.einsum("nik,nil->nkl", jv, jv)
         mass[:, : j + 1, : j + 1] += inertias[j]
     return mass[0] if single else mass
+
+
+def coefficients(arm: PlanarArm, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray,
+                 gravity: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r"""The torques of a path motion, per unit path acceleration, speed² and at rest.
+
+    Along a path q(σ) with q' = dq/dσ and q'' = d²q/dσ², the joint torques are
+    :math:`\tau = a\,\ddot\sigma + b\,\dot\sigma^2 + c` (without friction), with
+
+    .. math:: a = M(q)\,q', \qquad b = M(q)\,q'' + C(q, q')\,q', \qquad c = g(q),
+
+    three Newton–Euler passes (:func:`rnea` with (q̇, q̈) = (0, q'), (q', q''), (0, 0)) done
+    together in one compiled loop over the configurations.
+
+    Args:
+        arm: The arm.
+        q: Joint angles [rad], shape (N, n).
+        dq: q' [rad], shape (N, n).
+        ddq: q'' [rad], shape (N, n).
+        gravity: Gravity along −y [m/s²].
+
+    Returns:
+        a, b, c [N m s², N m s², N m], each of shape (N, n).
+    """
+    q2, dq2, ddq2 = (np.ascontiguousarray(np.asarray(v, dtype=float).reshape(-1, arm.n_joints))
+                     for v in (q, dq, ddq))
+    return _coefficients(q2, dq2, ddq2, float(arm.base_angle), float(gravity),
+                         np.asarray(arm.lengths, dtype=float), np.asarray(arm.coms, dtype=float),
+                         np.asarray(arm.masses, dtype=float),
+                         np.asarray(arm.inertias, dtype=float))
+
+
+@nb.njit(cache=True)
+def _rnea_point(phi, omega, alpha, g, lengths, coms, masses, inertias, out):  # pragma: no cover
+    """One Newton–Euler pass (as :func:`rnea`) at one configuration, into ``out`` (n,)."""
+    n = len(phi)
+    ax, ay = 0.0, g
+    cx = np.empty(n)
+    cy = np.empty(n)
+    for j in range(n):
+        ux, uy = math.cos(phi[j]), math.sin(phi[j])
+        tx, ty = -alpha[j] * uy - omega[j] ** 2 * ux, alpha[j] * ux - omega[j] ** 2 * uy
+        cx[j], cy[j] = ax + coms[j] * tx, ay + coms[j] * ty
+        ax, ay = ax + lengths[j] * tx, ay + lengths[j] * ty
+    fx, fy, moment = 0.0, 0.0, 0.0
+    for j in range(n - 1, -1, -1):
+        ux, uy = math.cos(phi[j]), math.sin(phi[j])
+        ix, iy = masses[j] * cx[j], masses[j] * cy[j]
+        moment = (inertias[j] * alpha[j] + moment + coms[j] * (ux * iy - uy * ix)
+                  + lengths[j] * (ux * fy - uy * fx))
+        fx, fy = ix + fx, iy + fy
+        out[j] = moment
+
+
+@nb.njit(cache=True)
+def _coefficients(q, dq, ddq, base_angle, g, lengths, coms, masses,
+                  inertias):  # pragma: no cover
+    n_pts, n = q.shape
+    a, b, c = np.empty((n_pts, n)), np.empty((n_pts, n)), np.empty((n_pts, n))
+    phi, omega, alpha, zero = np.empty(n), np.empty(n), np.empty(n), np.zeros(n)
+    for i in range(n_pts):
+        s_phi, s_omega, s_alpha = base_angle, 0.0, 0.0
+        for j in range(n):
+            s_phi += q[i, j]
+            s_omega += dq[i, j]
+            s_alpha += ddq[i, j]
+            phi[j], omega[j], alpha[j] = s_phi, s_omega, s_alpha
+        _rnea_point(phi, zero, omega, 0.0, lengths, coms, masses, inertias, a[i])
+        _rnea_point(phi, omega, alpha, 0.0, lengths, coms, masses, inertias, b[i])
+        _rnea_point(phi, zero, zero, g, lengths, coms, masses, inertias, c[i])
+    return a, b, c

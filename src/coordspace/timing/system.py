@@ -17,7 +17,8 @@ and the torques of every joint are
     \quad v = F_v q'
 
 (for σ̇ > 0). The system is block-diagonal: each robot's coefficients come from one
-vectorised call over all σ, no per-point callbacks.
+compiled call over all σ (three Newton–Euler passes per point,
+:func:`~coordspace.robots.dynamics.coefficients`), no per-point callbacks.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from functools import cached_property
 
 import numpy as np
 
+from coordspace.robots.dynamics import coefficients
 from coordspace.scenario import Scenario
 from coordspace.timing.stops import CurveEvents, curve_events
 
@@ -226,10 +228,8 @@ class CoupledSystem:
             q = jp.q
             dq = jp.dq * ds[:, r, None]
             ddq = jp.ddq * ds[:, r, None] ** 2 + jp.dq * dds[:, r, None]
-            mass = arm.mass_matrix(q)
-            a = np.einsum("nij,nj->ni", mass, dq)
-            b = np.einsum("nij,nj->ni", mass, ddq) + arm.coriolis(q, dq)
-            c = arm.gravity_torque(q) + np.asarray(arm.coulomb_friction) * np.sign(dq)
+            a, b, c = coefficients(arm, q, dq, ddq, arm.gravity)
+            c = c + np.asarray(arm.coulomb_friction) * np.sign(dq)
             v = np.asarray(arm.viscous_friction) * dq
             for key, value in (("q", q), ("dq", dq), ("ddq", ddq), ("a", a), ("b", b),
                                ("c", c), ("v", v)):
