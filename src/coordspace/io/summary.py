@@ -40,8 +40,8 @@ def blend_summary(blended: BlendedPath) -> list[str]:
             lines.append(f"{head}{radius}, arc for s = {item.s_start:.4f} to {item.s_end:.4f}, "
                          f"passing {item.deviation * 1000:.2f} mm from the corner")
         else:
-            lines.append(f"{head}kept as a corner at s = {item.s:.4f}, the robot stops there "
-                         f"({item.reason})")
+            lines.append(f"{head}kept as a corner at s = {item.s:.4f} ({item.reason}); the "
+                         "robot stops there")
     return lines
 
 

@@ -93,7 +93,7 @@ class KeptCorner:
         point: The corner point [m].
         turn_angle: Signed turn of the tangent there [rad].
         s: s of the corner on the blended path.
-        reason: Why it was kept, e.g. ``"a reversal (turn of π) cannot be blended"``.
+        reason: Why it was kept, e.g. ``"a reversal: a turn of π has no tangent arc"``.
     """
 
     index: int
@@ -422,6 +422,6 @@ def blend_corners(path: CartesianPath, radius: float) -> BlendedPath:
     kept = tuple(
         KeptCorner(index=k, point=tuple(float(v) for v in pieces[k - 1].end), turn_angle=turn,
                    s=float(breaks[junction_at[k]]),
-                   reason="a reversal (turn of π) cannot be blended")
+                   reason="a reversal: a turn of π has no tangent arc")
         for k, turn in sorted(reversals.items()))
     return BlendedPath(out, path, radius, blends, kept)
