@@ -141,14 +141,10 @@ def _turn(t0: np.ndarray, t1: np.ndarray) -> float:
 
 def _foot(piece: Piece, centre: np.ndarray, rel: np.ndarray, side: float,
           r: float) -> tuple[np.ndarray, np.ndarray]:
-    """Where the circle of radius r centred at ``centre`` on ``side`` touches ``piece``.
+    """Where the circle (centre, r) on ``side`` touches ``piece``, and the unit direction to it.
 
-    ``rel`` is ``centre`` minus the piece's centre (for an arc), formed without cancellation.
-
-    Returns:
-        The point of contact [m] and the unit direction from ``centre`` to it, each of shape
-        (2,); the direction comes from the piece's own geometry, so that it stays exact
-        however small r is.
+    ``rel`` is ``centre`` minus the arc piece's centre, formed without cancellation; the
+    direction comes from the piece's own geometry, so that it stays exact however small r is.
     """
     if isinstance(piece, Line):
         a, u = np.asarray(piece.start), piece.start_tangent
@@ -169,6 +165,7 @@ def _curvature(piece: Piece) -> float:
 
 
 def _tangent_at(piece: Piece, point: np.ndarray) -> np.ndarray:
+    """Unit tangent of ``piece`` at its ``point``, shape (2,)."""
     if isinstance(piece, Line):
         return piece.start_tangent
     radial = (point - piece.center) / piece.radius
@@ -203,12 +200,10 @@ def _offset(piece: Piece, side: float, r: float) -> tuple:
 
 
 def _intersections(a: tuple, b: tuple) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """Intersections of two offset curves (line–circle, circle–line or circle–circle).
+    """Intersections c of two offset curves (line–circle, circle–line or circle–circle).
 
-    Returns:
-        For each intersection c: c and its offsets from the centres of ``a`` and ``b`` (for a
-        line, from its point), each formed without cancellation, so that a blend whose centre
-        nearly coincides with a piece's centre still gets an exact direction to its foot.
+    Each comes with c minus the centres of ``a`` and ``b`` (for a line, its point), formed
+    without cancellation: a blend centred near an arc's centre still gets exact directions.
     """
     swap = a[0] == "circle" and b[0] == "line"
     if swap:
