@@ -139,23 +139,24 @@ def coefficients(arm: PlanarArm, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray,
 
 
 @nb.njit(cache=True)
-def _rnea_point(phi, omega, alpha, g, lengths, coms, masses, inertias, out):  # pragma: no cover
-    """One Newton–Euler pass (as :func:`rnea`) at one configuration, into ``out`` (n,)."""
-    n = len(phi)
+def _rnea_point(ux, uy, omega, alpha, g, lengths, coms, masses, inertias, cx, cy,
+                out):  # pragma: no cover
+    """One Newton–Euler pass (as :func:`rnea`) at one configuration, into ``out`` (n,).
+
+    ux, uy: the links' directions; cx, cy: work arrays (n,).
+    """
+    n = len(ux)
     ax, ay = 0.0, g
-    cx = np.empty(n)
-    cy = np.empty(n)
     for j in range(n):
-        ux, uy = math.cos(phi[j]), math.sin(phi[j])
-        tx, ty = -alpha[j] * uy - omega[j] ** 2 * ux, alpha[j] * ux - omega[j] ** 2 * uy
+        tx = -alpha[j] * uy[j] - omega[j] * omega[j] * ux[j]
+        ty = alpha[j] * ux[j] - omega[j] * omega[j] * uy[j]
         cx[j], cy[j] = ax + coms[j] * tx, ay + coms[j] * ty
         ax, ay = ax + lengths[j] * tx, ay + lengths[j] * ty
     fx, fy, moment = 0.0, 0.0, 0.0
     for j in range(n - 1, -1, -1):
-        ux, uy = math.cos(phi[j]), math.sin(phi[j])
         ix, iy = masses[j] * cx[j], masses[j] * cy[j]
-        moment = (inertias[j] * alpha[j] + moment + coms[j] * (ux * iy - uy * ix)
-                  + lengths[j] * (ux * fy - uy * fx))
+        moment = (inertias[j] * alpha[j] + moment + coms[j] * (ux[j] * iy - uy[j] * ix)
+                  + lengths[j] * (ux[j] * fy - uy[j] * fx))
         fx, fy = ix + fx, iy + fy
         out[j] = moment
 
@@ -165,15 +166,17 @@ def _coefficients(q, dq, ddq, base_angle, g, lengths, coms, masses,
                   inertias):  # pragma: no cover
     n_pts, n = q.shape
     a, b, c = np.empty((n_pts, n)), np.empty((n_pts, n)), np.empty((n_pts, n))
-    phi, omega, alpha, zero = np.empty(n), np.empty(n), np.empty(n), np.zeros(n)
+    ux, uy, omega, alpha = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    cx, cy, zero = np.empty(n), np.empty(n), np.zeros(n)
     for i in range(n_pts):
         s_phi, s_omega, s_alpha = base_angle, 0.0, 0.0
         for j in range(n):
             s_phi += q[i, j]
             s_omega += dq[i, j]
             s_alpha += ddq[i, j]
-            phi[j], omega[j], alpha[j] = s_phi, s_omega, s_alpha
-        _rnea_point(phi, zero, omega, 0.0, lengths, coms, masses, inertias, a[i])
-        _rnea_point(phi, omega, alpha, 0.0, lengths, coms, masses, inertias, b[i])
-        _rnea_point(phi, zero, zero, g, lengths, coms, masses, inertias, c[i])
+            ux[j], uy[j] = math.cos(s_phi), math.sin(s_phi)
+            omega[j], alpha[j] = s_omega, s_alpha
+        _rnea_point(ux, uy, zero, omega, 0.0, lengths, coms, masses, inertias, cx, cy, a[i])
+        _rnea_point(ux, uy, omega, alpha, 0.0, lengths, coms, masses, inertias, cx, cy, b[i])
+        _rnea_point(ux, uy, zero, zero, g, lengths, coms, masses, inertias, cx, cy, c[i])
     return a, b, c

@@ -34,7 +34,7 @@ from coordspace.timing.audit import worst_ratio
 from coordspace.timing.constraints import LinearConstraints, linear_constraints
 from coordspace.timing.solution import PhaseSolution
 from coordspace.timing.system import CoupledSystem, SystemSample
-from coordspace.timing.trajectory import Trajectory
+from coordspace.timing.trajectory import AUDIT_PER_STAGE, Trajectory
 
 __all__ = ["METHODS", "reachability_constraints", "time_scale", "timing_grid"]
 
@@ -227,7 +227,7 @@ def _at_rest_at_stops(solution: PhaseSolution, stops: np.ndarray) -> PhaseSoluti
                                info=dict(solution.info))
 
 
-def _least_stretch(system: CoupledSystem, trajectory: Trajectory, per_stage: int = 16,
+def _least_stretch(system: CoupledSystem, trajectory: Trajectory, per_stage: int = AUDIT_PER_STAGE,
                    precision: float = 1e-10) -> Trajectory:
     """The trajectory slowed down uniformly by the least factor k ≥ 1 that meets every limit.
 

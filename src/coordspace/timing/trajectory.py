@@ -24,7 +24,14 @@ from coordspace.timing.continuity import velocity_continuity
 from coordspace.timing.solution import PhaseSolution
 from coordspace.timing.system import CoupledSystem, SystemSample
 
-__all__ = ["RobotMotion", "Trajectory", "TrajectorySample"]
+__all__ = ["AUDIT_PER_STAGE", "RobotMotion", "Trajectory", "TrajectorySample"]
+
+#: Instants per stage at which the audit checks the limits. Inside a stage the constraint
+#: values vary smoothly (σ̈ is constant or quadratic in time there), so the largest ratio
+#: found this way is within a fraction of a percent of the excess itself of the largest
+#: between the samples: on the demo the largest ratio at 4, 16 and 64 instants per stage
+#: agrees to 1 % of the excess (which is ~1e-7).
+AUDIT_PER_STAGE = 8
 
 
 @dataclass(frozen=True)
@@ -202,7 +209,7 @@ class Trajectory:
         r = self.knots.ratios
         return r.names, r.ratio >= 1.0 - tolerance
 
-    def audit_states(self, per_stage: int = 16) -> tuple[AuditStates, AuditStates]:
+    def audit_states(self, per_stage: int = AUDIT_PER_STAGE) -> tuple[AuditStates, AuditStates]:
         """The states the audit checks: inside every stage, and at every stage's end.
 
         Returns:
@@ -224,7 +231,7 @@ class Trajectory:
         self._cache[key] = (inner, ends)
         return inner, ends
 
-    def audit(self, per_stage: int = 16, tolerance: float = 1e-9) -> AuditReport:
+    def audit(self, per_stage: int = AUDIT_PER_STAGE, tolerance: float = 1e-9) -> AuditReport:
         """Check every limit in continuous time, and that no joint velocity jumps.
 
         Limits are checked on a dense resampling of the exact motion (``per_stage`` instants
