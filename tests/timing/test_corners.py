@@ -153,3 +153,20 @@ def test_demo_default_duration_is_the_exact_optimum():
                                   grid_points=1024).duration
     assert abs(default.duration - reference) <= 1e-6 * reference
     assert default.duration >= reference * (1 - 1e-8)  # never faster than the optimum
+
+
+def test_a_blend_removes_the_stop_and_shortens_the_motion(corner):
+    data = copy.deepcopy(_demo_dict())
+    data["robots"][0]["path"] = {"waypoints": [list(p) for p in (A, B, C)],
+                                 "blend_radius": 0.02}
+    data["coordination"] = {"curve": "s1"}
+    blended = scenario_from_dict(data)
+    assert len(blended.robots[0].joint_path.corners) == 0  # a blended corner is not a corner
+    solo = time_scale(blended, SoloCurve(0))
+    assert np.all(solo.solution.x[1:-1] > 0)  # it never stops on the way
+    assert solo.audit().passed
+    stopping = time_scale(corner, SoloCurve(0))
+    assert solo.duration < stopping.duration
+    # the arc (r = 2 cm, 90°) is shorter than the corner it cuts by 2r − πr/2
+    cut = corner.robots[0].path.length - blended.robots[0].path.length
+    assert cut == pytest.approx(0.02 * (2 - np.pi / 2), rel=1e-9)
