@@ -186,3 +186,25 @@ def test_plan_of_a_deadlocked_scenario_is_one_line_exit_2(tmp_path, capsys):
     assert err.count("\n") == 1
     assert "no monotone collision-free coordination curve" in err
     assert "one robot must leave its path" in err
+
+
+def test_a_plan_that_fails_its_audit_is_not_written(tmp_path, capsys, monkeypatch):
+    """The audit is the last gate before export: a failing motion gives one line, exit 2,
+    and no plan folder."""
+    import dataclasses
+
+    from coordspace.timing.trajectory import Trajectory
+
+    real = Trajectory.audit
+
+    def failing(self, *args, **kwargs):
+        return dataclasses.replace(real(self, *args, **kwargs), max_ratio=1.5,
+                                   constraint="torque of joint 1 of robot 1 (left)")
+
+    monkeypatch.setattr(Trajectory, "audit", failing)
+    out = tmp_path / "plan"
+    assert main(["plan", str(demo_scenario_path()), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "fails its audit, so no plan is written" in err
+    assert "torque of joint 1 of robot 1 (left) exceeds its limit: ratio 1.5" in err
+    assert not out.exists()

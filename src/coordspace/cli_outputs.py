@@ -97,7 +97,7 @@ def write_map_outputs(cmap, out: Path, curves: dict, gl1=None) -> list[Path]:
 def plan_along(scenario, curve, method: str, gridpoints: int):
     """Certify the curve, time-scale along it, audit: trajectory, audit, saturation, clearance."""
     from coordspace.cspace import CoordinationSpace, clearance_along
-    from coordspace.exceptions import CurveCollisionError
+    from coordspace.exceptions import AuditError, CurveCollisionError
     from coordspace.timing import time_scale
 
     space = CoordinationSpace(scenario)
@@ -110,7 +110,10 @@ def plan_along(scenario, curve, method: str, gridpoints: int):
     c = scenario.coordination
     trajectory = time_scale(scenario, curve, method=method, gridpoints=gridpoints,
                             start_speed=c.start_speed, end_speed=c.end_speed)
-    return trajectory, trajectory.audit(), trajectory.saturation(), clearance
+    audit = trajectory.audit()
+    if not audit.passed:  # a motion that fails its own audit is never exported
+        raise AuditError(trajectory.method, audit.failures)
+    return trajectory, audit, trajectory.saturation(), clearance
 
 
 def plan_report(trajectory, audit, saturation, clearance) -> list[str]:

@@ -272,3 +272,20 @@ class CurveCollisionError(CoordspaceError):
             f"s1 = {s1:.4f}, s2 = {s2:.4f} (link {links[0] + 1} of robot 1, link {links[1] + 1} "
             f"of robot 2), safety margin {safety_margin * 1000:.3g} mm; choose a curve that "
             "avoids the collision region (coordspace map shows it)")
+
+
+class AuditError(CoordspaceError):
+    """A time-scaled motion fails its own continuous-time audit, so it is not exported.
+
+    Attributes:
+        method: The time-scaling method that produced it.
+        failures: One line per failed check (limits, velocity jumps, rest at corners).
+    """
+
+    def __init__(self, method: str, failures: tuple[str, ...]):
+        self.method = method
+        self.failures = tuple(failures)
+        super().__init__(
+            f"the motion of method {method!r} fails its audit, so no plan is written: "
+            + "; ".join(self.failures)
+            + " (another method, e.g. method: integration, or a finer grid may pass)")
