@@ -91,7 +91,8 @@ def test_demo_plan_passes_and_agrees_with_the_planner(plan_dir, demo_report):
     assert report.consistency.path.value < 1e-9
     # a time-optimal plan saturates a torque; the other limits match the planner's audit
     limits = report.limits
-    assert limits.by_kind("torque").ratio == pytest.approx(1.0, abs=1e-9)
+    # (abs 1e-7: the exact integration method, the default since issue 9, saturates to ~1e-8)
+    assert limits.by_kind("torque").ratio == pytest.approx(1.0, abs=1e-7)
     assert limits.by_kind("velocity").ratio == pytest.approx(summary["max_velocity_ratio"],
                                                              abs=1e-4)
     assert limits.by_kind("path_speed").ratio == pytest.approx(
@@ -166,7 +167,7 @@ def test_torques_scaled_up_fail_on_dynamics_and_limits(plan_dir, tmp_path):
     assert not report.passed
     assert not report.consistency.dynamics.passed
     assert 0.04 < report.consistency.dynamics.value < 0.0501  # 5 % of a saturated torque
-    assert report.limits.by_kind("torque").sample_ratio == pytest.approx(1.05, rel=1e-9)
+    assert report.limits.by_kind("torque").sample_ratio == pytest.approx(1.05, rel=1e-7)
     assert report.clearance.passed  # the joints did not move
     reasons = " | ".join(report.reasons)
     assert "torque does not match inverse dynamics" in reasons
@@ -210,13 +211,17 @@ def test_tighter_scenario_limits_are_caught(plan_dir, tmp_path):
     folder = _copy(plan_dir, tmp_path)
     data = yaml.safe_load((folder / "scenario.yaml").read_text())
     for robot in data["robots"]:
-        robot["joint_velocity_limits"] = [4.5, 8.0]  # below the plan's 4.94 rad/s
+        robot["joint_velocity_limits"] = [4.5, 8.0]  # below the plan's ~4.94 rad/s
         robot["no_load_speeds"] = [100.0, 100.0]
         robot["joint_acceleration_limits"] = [1000.0, 1000.0]
     (folder / "scenario.yaml").write_text(yaml.safe_dump(data))
     audit = audit_limits(load_plan(folder))
     velocity, torque = audit.by_kind("velocity"), audit.by_kind("torque")
-    assert velocity.ratio == pytest.approx(4.9371 / 4.5, rel=1e-4)
+    # the plan's fastest joint (joint 1 of robot 2, limit 6 rad/s) against 4.5 rad/s; from the
+    # planner's own summary rather than a number, as the default time scaling may change
+    peak = json.loads((plan_dir / "summary.json").read_text())["max_velocity_ratio"] * 6.0
+    assert 4.9 < peak < 5.0
+    assert velocity.ratio == pytest.approx(peak / 4.5, rel=1e-4)
     assert (velocity.robot, velocity.joint) == (1, 0)
     # |τ| = τ_max while moving: over the shrunk torque–speed bound
     assert torque.sample_ratio > 1.001 and torque.limit < 25.0

@@ -4,7 +4,9 @@ r"""Is the file self-consistent? Torques against inverse dynamics, joints agains
   of its own (q, q̇, q̈), :math:`\tau = M(q)\ddot q + C(q, \dot q)\dot q + g(q) +
   \text{friction}(\dot q)`. The residual is measured relative to the joint's torque limit
   (the larger of its bounds' magnitudes); a planner evaluates the same model, so the residual
-  is rounding (~1e-14), and a tampered or mis-scaled torque column shows at once.
+  is rounding (~1e-14), and a tampered or mis-scaled torque column shows at once. Where a
+  joint with Coulomb friction c is at rest (q̇ = 0 exactly: the start, the end, a stop),
+  friction is static, anywhere in [−c, c], so a residual up to c passes there.
 * **Path**: at every sample, the end effector of the file's q must lie at the file's s on
   the scenario's path, :math:`|FK(q) - G(s)|` [m] (inverse kinematics is exact to ~1e-15 m).
 * **Task**: the motion starts at s1 = s2 = 0 and ends at s1 = s2 = 1.
@@ -112,7 +114,9 @@ def check_consistency(motion: PlannedMotion, *, tolerance: float = 1e-6,
     for r, (task, robot) in enumerate(zip(motion.scenario.robots, motion.robots, strict=True)):
         arm = task.arm
         scale = np.maximum(np.abs(arm.torque_lower), np.abs(arm.torque_upper))
-        residual = np.abs(robot.tau - arm.inverse_dynamics(robot.q, robot.dq, robot.ddq)) / scale
+        gap = np.abs(robot.tau - arm.inverse_dynamics(robot.q, robot.dq, robot.ddq))
+        static = np.where(robot.dq == 0, np.asarray(arm.coulomb_friction), 0.0)
+        residual = np.clip(gap - static, 0.0, None) / scale
         dynamics.append((r, task.name, residual, motion.t))
         gap = np.linalg.norm(arm.end_effector(robot.q) - task.path.position(robot.s), axis=1)
         path.append((r, task.name, gap, motion.t))

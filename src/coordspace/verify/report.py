@@ -2,30 +2,45 @@
 
 It reads only the folder's ``scenario.yaml``, ``trajectory.csv`` (and ``summary.json`` for the
 export rate) and uses only the robot models, the paths and the geometry kernels, never the
-planner's objects. Four checks:
+planner's objects. The checks (``docs/verification.md`` gives each tolerance and why):
 
 1. consistency: torques equal inverse dynamics, joints lie on the paths, the task completes
    (:mod:`coordspace.verify.consistency`);
 2. limits: every limit in continuous time (:mod:`coordspace.verify.limits`);
-3. clearance: a guaranteed lower bound of the robots' distance along time
+3. steps: each step between samples is possible: its mean acceleration within what the
+   torque limits allow, Δq consistent with the velocities, no step longer than the export
+   period (:mod:`coordspace.verify.steps`);
+4. corners: each robot at rest wherever its s crosses a corner of its path
+   (:mod:`coordspace.verify.corners`);
+5. clearance: a guaranteed lower bound of the robots' distance along time
    (:mod:`coordspace.verify.clearance`);
-4. drift: an open-loop forward-dynamics simulation under the planned torques
-   (:mod:`coordspace.verify.simulate`); reported, and a failure only past ``drift_tolerance``.
+6. drift: an open-loop forward-dynamics simulation under the planned torques
+   (:mod:`coordspace.verify.simulate`); a failure past ``drift_tolerance``, by default the
+   rule :func:`~coordspace.verify.simulate.default_drift_tolerance` of the export rate.
 """
 
 from __future__ import annotations
 
 import logging
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from coordspace.exceptions import ModelError
 from coordspace.verify.clearance import ClearanceCertificate, certify_clearance
 from coordspace.verify.consistency import ConsistencyReport, check_consistency
+from coordspace.verify.corners import CornerCheck, check_corners
 from coordspace.verify.limits import LimitAudit, audit_limits
 from coordspace.verify.plan_file import load_plan
-from coordspace.verify.simulate import OpenLoopSimulation, simulate_open_loop
+from coordspace.verify.simulate import (
+    DRIFT_RULE,
+    OpenLoopSimulation,
+    default_drift_tolerance,
+    simulate_open_loop,
+)
+from coordspace.verify.steps import StepReport, check_steps, step_ranges
 
 __all__ = ["VerificationReport", "verify_plan"]
 
@@ -50,10 +65,14 @@ class VerificationReport:
         rate_hz: Export rate [Hz].
         consistency: Torques against inverse dynamics, joints against the paths.
         limits: The largest ratio to each kind of limit.
+        steps: Each step's mean acceleration and position increment against what the torque
+            limits allow, and the step lengths against the export period.
+        corners: Each robot at rest at the corners of its path.
         clearance: The clearance certificate.
         drift: The open-loop simulation's drift.
         drift_tolerance: Largest end-effector drift from the path that passes [m], or None
             (drift reported only).
+        drift_rule: How ``drift_tolerance`` was set (the rule of the export rate, or given).
         seconds: Wall time of the verification [s].
     """
 
@@ -65,9 +84,12 @@ class VerificationReport:
     rate_hz: float
     consistency: ConsistencyReport
     limits: LimitAudit
+    steps: StepReport
+    corners: CornerCheck
     clearance: ClearanceCertificate
     drift: OpenLoopSimulation
     drift_tolerance: float | None
+    drift_rule: str
     seconds: float
 
     @property
@@ -79,8 +101,8 @@ class VerificationReport:
     @property
     def passed(self) -> bool:
         """Whether every check passes."""
-        return (self.consistency.passed and self.limits.passed and self.clearance.passed
-                and self.drift_passed)
+        return (self.consistency.passed and self.limits.passed and self.steps.passed
+                and self.corners.passed and self.clearance.passed and self.drift_passed)
 
     @property
     def reasons(self) -> tuple[str, ...]:
@@ -108,15 +130,20 @@ class VerificationReport:
                          f"motion, tolerance {lim.interpolation_tolerance:g}{advice})")
             out.append(f"{r.kind.replace('_', ' ')} limit exceeded {place}: largest ratio "
                        f"{r.ratio:.6g} at {r.where}, t = {r.t:.6f} s")
+        steps = self.steps
+        out += [c.reason() for c in (steps.dynamics, steps.kinematics, steps.sampling)
+                if not c.passed]
+        out += self.corners.reasons()
         if not self.clearance.passed:
             out.append(self.clearance.reason(self.robot_names))
         if not self.drift_passed:
-            for d in self.drift.robots:
+            for r, d in enumerate(self.drift.robots, start=1):
                 if d.max_path_drift > self.drift_tolerance:  # type: ignore[operator]
-                    out.append(f"drift: {d.robot}'s open-loop end effector leaves its path by "
-                               f"{d.max_path_drift * 1000:.3g} mm at t = "
+                    out.append(f"drift: robot {r} ({d.robot})'s open-loop end effector leaves "
+                               f"its path by {d.max_path_drift * 1000:.4g} mm at t = "
                                f"{d.time_of_max_path_drift:.6f} s (tolerance "
-                               f"{self.drift_tolerance * 1000:.3g} mm)")  # type: ignore[operator]
+                               f"{self.drift_tolerance * 1000:.4g} mm, "  # type: ignore[operator]
+                               f"{self.drift_rule})")
         return tuple(out)
 
     def lines(self) -> list[str]:
@@ -135,13 +162,18 @@ class VerificationReport:
             f"samples, {lim.interpolation_tolerance:g} between):",
         ]
         out += [f"    {r.describe()}" for r in lim.ratios]
+        steps = self.steps
+        out += [f"  {c.describe()}" for c in (steps.dynamics, steps.kinematics, steps.sampling)]
+        out.append(f"  {self.corners.describe()}")
         a, b = cl.interval_of_lower_bound
         out.append(f"  clearance: ≥ {cl.lower_bound * 1000:.3f} mm guaranteed (between t = "
                    f"{a:.6f} and {b:.6f} s), smallest sampled {cl.sampled_minimum * 1000:.3f} "
                    f"mm at t = {cl.time_of_sampled_minimum:.6f} s; safety margin "
                    f"{cl.safety_margin * 1000:g} mm")
+        gate = ("reported only" if self.drift_tolerance is None else
+                f"tolerance {self.drift_tolerance * 1000:.4g} mm from the path, {self.drift_rule}")
         out.append(f"  open-loop drift ({sim.method}, rtol {sim.rtol:g}, atol {sim.atol:g}, "
-                   f"torque linear between samples, {sim.seconds:.2f} s):")
+                   f"torque linear between samples, {sim.seconds:.2f} s; {gate}):")
         for r, d in enumerate(sim.robots, start=1):
             out.append(f"    robot {r} ({d.robot}): from the path ≤ {d.max_path_drift * 1000:.4g} "
                        f"mm ({d.end_path_drift * 1000:.4g} mm at the end); from the plan ≤ "
@@ -159,7 +191,7 @@ def verify_plan(
     interpolation_tolerance: float = 1e-3,
     path_tolerance: float = 1e-6,
     per_interval: int = 16,
-    drift_tolerance: float | None = None,
+    drift_tolerance: float | str | None = "auto",
     method: str = "DOP853",
     rtol: float = 1e-10,
     atol: float = 1e-12,
@@ -175,8 +207,9 @@ def verify_plan(
         interpolation_tolerance: Relative tolerance of the limits between samples.
         path_tolerance: Largest distance of the planned end effector from its path point [m].
         per_interval: Instants per sample interval in the limit audit.
-        drift_tolerance: Largest open-loop drift from the path that passes [m]; None: the
-            drift is reported only.
+        drift_tolerance: Largest open-loop drift from the path that passes [m]; ``"auto"``
+            (default): :func:`~coordspace.verify.simulate.default_drift_tolerance` of the
+            export rate; None: the drift is reported only.
         method: solve_ivp method of the simulation.
         rtol: Relative tolerance of the simulation.
         atol: Absolute tolerance of the simulation.
@@ -188,8 +221,10 @@ def verify_plan(
         PlanFileError: The folder, its CSV or summary is missing or malformed.
         ScenarioError: Its scenario.yaml is invalid.
         SimulationError: The open-loop simulation failed.
+        ModelError: ``drift_tolerance`` is neither ``"auto"``, None nor a number > 0.
     """
     start = time.perf_counter()
+    _check_drift_tolerance(drift_tolerance)
 
     def step(fraction: float, message: str) -> None:
         if progress is not None:
@@ -204,6 +239,10 @@ def verify_plan(
     limits = audit_limits(motion, tolerance=tolerance,
                           interpolation_tolerance=interpolation_tolerance,
                           per_interval=per_interval)
+    step(0.06, "checking every step and the corners")
+    ranges = step_ranges(motion)
+    steps = check_steps(motion, ranges)
+    corners = check_corners(motion, ranges)
     step(0.08, "certifying the clearance")
     clearance = certify_clearance(motion)
     logger.info("clearance ≥ %.6g m guaranteed; limits: largest ratio %.9g", clearance.lower_bound,
@@ -213,7 +252,22 @@ def verify_plan(
         progress=lambda f, m: step(0.1 + 0.9 * f, m))
     step(1.0, "done")
     names = (motion.robots[0].name, motion.robots[1].name)
+    if drift_tolerance == "auto":
+        tolerance_m, rule = default_drift_tolerance(motion.rate_hz), DRIFT_RULE
+    else:
+        tolerance_m = None if drift_tolerance is None else float(drift_tolerance)
+        rule = "reported only" if drift_tolerance is None else "given"
     return VerificationReport(
         Path(directory), motion.scenario.name, names, motion.duration, motion.n_samples,
-        motion.rate_hz, consistency, limits, clearance, drift, drift_tolerance,
-        time.perf_counter() - start)
+        motion.rate_hz, consistency, limits, steps, corners, clearance, drift, tolerance_m,
+        rule, time.perf_counter() - start)
+
+
+def _check_drift_tolerance(value: object) -> None:
+    if value is None or value == "auto":
+        return
+    if (isinstance(value, bool) or not isinstance(value, (int, float))
+            or not math.isfinite(value) or value <= 0):
+        raise ModelError("drift_tolerance", value,
+                         "must be 'auto' (the rule of the export rate), None (report only) "
+                         "or a number > 0 [m]")

@@ -1,23 +1,52 @@
 r"""Open-loop forward-dynamics simulation of both arms under the planned torques.
 
 Each arm starts from the plan's initial state :math:`(q(0), \dot q(0))` and is driven by the
-CSV's torques, **linear in time between two samples** (the same model as
-:mod:`coordspace.verify.interpolation`); its equations of motion are the scenario's robot
-model, :math:`\ddot q = M(q)^{-1}(\tau - C(q, \dot q)\dot q - g(q) - \text{friction})`
-(:meth:`~coordspace.robots.arm.PlanarArm.forward_dynamics`). The integration restarts at
-every sample, so that each step sees a smooth torque, with :func:`scipy.integrate.solve_ivp`
-at tight tolerances.
+CSV's torques between samples as :mod:`coordspace.verify.torque_model` models them: linear,
+except across a jump or kink of a joint's torque, where the lines of the neighbouring steps
+meet at the switch instant that the step's velocity increment implies. Its equations of
+motion are the scenario's robot model, :math:`\ddot q = M(q)^{-1}(\tau - C(q, \dot q)\dot q -
+g(q) - \text{friction})` (:meth:`~coordspace.robots.arm.PlanarArm.forward_dynamics`). The
+integration restarts at every sample and at every switch, so that each piece sees a smooth
+torque, with :func:`scipy.integrate.solve_ivp` at tight tolerances. Coulomb friction takes
+the sign of the *planned* velocity (linear between samples, the step split where it crosses
+zero): with the simulated one, a joint that the plan keeps at or near rest (a robot waiting,
+the start of a slow one) chatters across q̇ = 0 and stalls the integrator; where the velocity
+is not near zero both signs agree, and at zero friction is static and set-valued anyway.
 
 Nothing closes the loop, so the end effector drifts: from its path (the distance to the
 nearest point of the scenario's Cartesian path) and from where the plan puts it at the same
-instant. The drift measures how well the file's samples pin the motion down: the torque's
-linear interpolation departs from the planner's exact torque by O(h²) where that is smooth
-and O(h) over each jump, so the drift shrinks as the export rate 1/h rises.
+instant. The drift measures how well the file's samples and torques pin the motion down.
+
+**Drift gates the verdict.** The drift from the path must stay within
+:func:`default_drift_tolerance` of the export period h = 1/rate:
+
+.. math::
+
+    \text{tolerance} = \max(0.5\ \text{mm},\ 2\ \text{m/s} \cdot h)
+    \quad (2\ \text{mm at 1000 Hz, 8 mm at 250 Hz}).
+
+Measured (largest of both robots, mm) on correct plans of the two-SCARA demo exported at
+250/500/1000/2000/4000 Hz: the demo 0.64/0.18/0.047/0.012/0.0027; with Coulomb friction
+[1, 0.3] N m 0.70/0.40/0.14/0.089/0.012; viscous friction [0.05, 0.02] N m s (integration)
+0.63/0.16/0.046/0.010/0.0024; velocity limits [3, 4] rad/s that bind 0.20/0.053/0.022/
+0.0014/0.0004; DC-motor lines (no-load speeds [20, 25] rad/s) 0.49/0.14/0.039/0.0097/
+0.0025; three-waypoint paths with stops at the corners 0.86/0.24/0.055/0.009/0.005. It falls
+as h² where only the smooth O(h²) interpolation error is left, but not everywhere (Coulomb
+friction's sign switch, the switch instant's resolution), so the rule is the envelope
+∝ h: every measured drift is below 0.22 m/s · h, and 2 m/s leaves a factor 9 (14 at 1000 Hz)
+for noise and other plans. Infeasible plans are far above: the corner plans of a planner that
+did not stop at corners drift 71 to 81 mm at every rate; torques scaled by 1.02 drift 9 to
+21 mm. The floor keeps the gate from tightening without end at high rates, where the
+integrator and the Coulomb handling, not the samples, set the drift. The rule was measured on
+plans of 0.47 to 0.75 s: an open loop drifts more the longer it runs, so for long plans pass
+``drift_tolerance`` explicitly (or None to report the drift only).
 """
 
 from __future__ import annotations
 
+import itertools
 import logging
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -25,12 +54,22 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from coordspace.exceptions import CoordspaceError
+from coordspace.exceptions import CoordspaceError, ModelError
 from coordspace.robots.arm import PlanarArm
 from coordspace.verify.path_distance import distance_to_path
 from coordspace.verify.plan_file import PlannedMotion, RobotSamples
+from coordspace.verify.torque_model import step_torques
 
-__all__ = ["DriftResult", "OpenLoopSimulation", "SimulationError", "simulate_open_loop"]
+__all__ = [
+    "DRIFT_FLOOR",
+    "DRIFT_PER_PERIOD",
+    "DRIFT_RULE",
+    "DriftResult",
+    "OpenLoopSimulation",
+    "SimulationError",
+    "default_drift_tolerance",
+    "simulate_open_loop",
+]
 
 logger = logging.getLogger(__name__)
 
@@ -118,6 +157,13 @@ class OpenLoopSimulation:
     seconds: float
 
 
+def _coulomb_cuts(arm: PlanarArm, t0: float, h: float, v0: np.ndarray,
+                  v1: np.ndarray) -> list[float]:
+    """Instants [s] inside a step where a planned velocity with Coulomb friction crosses 0."""
+    cross = (v0 * v1 < 0) & (np.asarray(arm.coulomb_friction) > 0)
+    return [float(t0 + h * v0[j] / (v0[j] - v1[j])) for j in np.flatnonzero(cross)]
+
+
 def _simulate_robot(arm: PlanarArm, t: np.ndarray, robot: RobotSamples, method: str,
                     rtol: float, atol: float, report: Callable[[float], None]):
     n = arm.n_joints
@@ -125,20 +171,35 @@ def _simulate_robot(arm: PlanarArm, t: np.ndarray, robot: RobotSamples, method: 
     states[0] = np.concatenate((robot.q[0], robot.dq[0]))
     evaluations = 0
     every = max(1, (len(t) - 1) // 50)
-    for k in range(len(t) - 1):
-        t0, h = t[k], t[k + 1] - t[k]
-        tau0, slope = robot.tau[k], (robot.tau[k + 1] - robot.tau[k]) / h
+    coulomb = np.asarray(arm.coulomb_friction)
+    has_coulomb = bool(np.any(coulomb > 0))
+    for k, torque in enumerate(step_torques(arm, t, robot)):
+        h = torque.t1 - torque.t0
+        v0, v1 = robot.dq[k], robot.dq[k + 1]
+        cuts = torque.cuts + (_coulomb_cuts(arm, torque.t0, h, v0, v1) if has_coulomb else [])
+        edges = [torque.t0, *sorted(c for c in cuts if torque.t0 < c < torque.t1), torque.t1]
+        state = states[k]
+        for start, end in itertools.pairwise(edges):
+            if end <= start:
+                continue
+            middle = (start + end) / 2
+            base, slope, reference = torque.piece(middle)
+            # Coulomb friction with the planned velocity's sign on this piece (see the notes)
+            sign = np.sign(v0 + (middle - torque.t0) / h * (v1 - v0))
 
-        def rhs(time_, y, t0=t0, tau0=tau0, slope=slope):
-            tau = tau0 + slope * (time_ - t0)
-            return np.concatenate((y[n:], arm.forward_dynamics(y[:n], y[n:], tau)))
+            def rhs(time_, y, base=base, slope=slope, reference=reference, sign=sign):
+                tau = base + slope * (time_ - reference)
+                if has_coulomb:
+                    tau = tau + coulomb * (np.sign(y[n:]) - sign)
+                return np.concatenate((y[n:], arm.forward_dynamics(y[:n], y[n:], tau)))
 
-        sol = solve_ivp(rhs, (t0, t[k + 1]), states[k], method=method, rtol=rtol, atol=atol,
-                        first_step=h)
-        if sol.status < 0 or not np.all(np.isfinite(sol.y[:, -1])):
-            raise SimulationError(arm.name, float(sol.t[-1]), sol.message)
-        states[k + 1] = sol.y[:, -1]
-        evaluations += sol.nfev
+            sol = solve_ivp(rhs, (start, end), state, method=method, rtol=rtol, atol=atol,
+                            first_step=end - start)
+            if sol.status < 0 or not np.all(np.isfinite(sol.y[:, -1])):
+                raise SimulationError(arm.name, float(sol.t[-1]), sol.message)
+            state = sol.y[:, -1]
+            evaluations += sol.nfev
+        states[k + 1] = state
         if k % every == 0:
             report((k + 1) / (len(t) - 1))
     return states, evaluations
@@ -190,3 +251,31 @@ def simulate_open_loop(
                     results[-1].end_path_drift, results[-1].max_tracking_drift, evaluations)
     seconds = time.perf_counter() - start
     return OpenLoopSimulation(tuple(results), method, rtol, atol, seconds)  # type: ignore[arg-type]
+
+
+#: The drift rule's floor [m] and slope [m/s] (see the module notes).
+DRIFT_FLOOR = 0.5e-3
+DRIFT_PER_PERIOD = 2.0
+#: The drift rule, in words.
+DRIFT_RULE = "the rule max(0.5 mm, 2 m/s · h) of the export period h"
+
+
+def default_drift_tolerance(rate_hz: float) -> float:
+    """The largest open-loop drift from the path that passes, for a plan exported at ``rate_hz``.
+
+    ``max(0.5 mm, 2 m/s · h)`` with h = 1 / ``rate_hz``; see the module notes for the
+    measurements behind it.
+
+    Args:
+        rate_hz: The export rate [Hz], > 0.
+
+    Returns:
+        The tolerance [m].
+
+    Raises:
+        ModelError: ``rate_hz`` is not a number > 0.
+    """
+    if isinstance(rate_hz, bool) or not isinstance(rate_hz, (int, float)) or not (
+            math.isfinite(rate_hz) and rate_hz > 0):
+        raise ModelError("rate_hz", rate_hz, "must be a number > 0 [Hz]")
+    return max(DRIFT_FLOOR, DRIFT_PER_PERIOD / rate_hz)

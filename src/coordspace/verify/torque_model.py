@@ -1,0 +1,147 @@
+r"""The torque between two samples, as the open-loop simulation applies it.
+
+A time-optimal plan's torque is bang-bang: smooth almost everywhere, with jumps (and kinks)
+at the planner's switches, which fall between the samples. A torque linear between samples
+is :math:`O(h^2)` from the true one where that is smooth, but over a jump J at a fraction
+θ of a step it moves an impulse :math:`J h (1/2 - θ)`: an :math:`O(h)` velocity error that
+the open loop then carries to the end. On the two-SCARA plans, with the robots stopping at
+their paths' corners, that alone drifts the end effector 7.6 mm at 1000 Hz and 1.8 mm at
+4000 Hz, in no order of h (the error depends on where each switch falls within its step).
+
+So in a step where a joint's torque jumps or kinks, the model follows the two lines
+extrapolated from the neighbouring steps, :math:`L(t) = \tau_k + \sigma_L (t - t_k)` and
+:math:`R(t) = \tau_{k+1} + \sigma_R (t - t_{k+1})` (σ the slopes of the steps before and
+after), and switches from L to R at the fraction :math:`\theta_j` of the step that best
+explains the step's velocity increment from the file's own accelerations, per joint:
+
+.. math::
+
+    \bar\tau_j(\theta_j) - \bar\tau^{lin}_j \approx D_j, \qquad
+    D = M\big(\tfrac{q_k + q_{k+1}}2\big)\Big(\frac{\Delta\dot q}{h}
+        - \frac{\ddot q_k + \ddot q_{k+1}}2\Big),
+
+where :math:`\bar\tau` is a mean over the step (D is the impulse per unit time that the
+linear torque misses). θ is searched on a grid of 401 fractions in [0, 1] and kept only where
+it explains D better than the linear torque does. A joint *jumps* in step k when
+:math:`|\Delta\tau_k| - \min(|\Delta\tau_{k-1}|, |\Delta\tau_{k+1}|)` exceeds 1e-3 of its
+torque limit (a smooth torque's is :math:`O(h^2)`, ~1e-5 of the limit at 1000 Hz); the first
+and last steps stay linear.
+
+The model only moves impulse *within* a step, by at most :math:`|J| h/2` (θ ∈ [0, 1], the
+pieces on the samples' own trends): it removes the O(h) error of correct plans (the
+corner-stop plans above drift 0.03 mm at 1000 Hz with it), and cannot supply the impulse of
+a velocity jump that no torque within the limits could make (a 1.7 rad/s jump in 1 ms needs
+~1 N m s; a 50 N m switch moves at most 0.025 N m s).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from coordspace.robots.arm import PlanarArm
+from coordspace.verify.plan_file import RobotSamples
+
+__all__ = ["JUMP_THRESHOLD", "StepTorque", "step_torques"]
+
+#: A joint's torque jumps in a step when its excess change exceeds this share of its limit.
+JUMP_THRESHOLD = 1e-3
+_GRID = np.linspace(0.0, 1.0, 401)
+
+
+@dataclass(frozen=True)
+class StepTorque:
+    """The torque over one step: per joint, linear or two lines with a switch.
+
+    Attributes:
+        t0: Start of the step [s].
+        t1: End of the step [s].
+        tau0: Torque at t0 [N m], shape (n,).
+        tau1: Torque at t1 [N m], shape (n,).
+        switch: Switch instant per joint [s], NaN where the joint's torque is linear, (n,).
+        left_slope: Slope of the line before the switch [N m/s], shape (n,).
+        right_slope: Slope of the line after the switch [N m/s], shape (n,).
+    """
+
+    t0: float
+    t1: float
+    tau0: np.ndarray
+    tau1: np.ndarray
+    switch: np.ndarray
+    left_slope: np.ndarray
+    right_slope: np.ndarray
+
+    @property
+    def cuts(self) -> list[float]:
+        """The switch instants strictly inside the step, sorted [s]."""
+        inside = self.switch[np.isfinite(self.switch)]
+        return sorted(float(x) for x in inside if self.t0 < x < self.t1)
+
+    def piece(self, middle: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(base, slope, reference)`` of the torque on the piece around ``middle``.
+
+        On that piece τ(t) = base + slope · (t − reference), per joint.
+        """
+        h = self.t1 - self.t0
+        base, slope = self.tau0.copy(), (self.tau1 - self.tau0) / h
+        reference = np.full_like(base, self.t0)
+        jumps = np.isfinite(self.switch)
+        left = jumps & (middle < self.switch)
+        right = jumps & ~left
+        slope[left] = self.left_slope[left]
+        base[right], slope[right] = self.tau1[right], self.right_slope[right]
+        reference[right] = self.t1
+        return base, slope, reference
+
+
+def _mean_offset(tau0, tau1, left_slope, right_slope, h):
+    """Mean of the two-line torque minus the linear one's, per θ of the grid, (G, n)."""
+    x = _GRID[:, None] * h
+    left = tau0 * x + left_slope * x * x / 2  # ∫_0^x L
+    right = tau1 * (h - x) - right_slope * (h - x) ** 2 / 2  # ∫_x^h R
+    return (left + right) / h - (tau0 + tau1) / 2
+
+
+def step_torques(arm: PlanarArm, t: np.ndarray, robot: RobotSamples) -> list[StepTorque]:
+    """The torque model of every step (see the module notes).
+
+    Args:
+        arm: The arm (torque limits, mass matrix).
+        t: Sample instants [s], shape (N,).
+        robot: The robot's samples.
+
+    Returns:
+        N − 1 step torques.
+    """
+    tau, h = robot.tau, np.diff(t)
+    n = tau.shape[1]
+    delta = np.diff(tau, axis=0)
+    change = np.abs(delta)
+    scale = np.maximum(np.abs(arm.torque_lower), np.abs(arm.torque_upper))
+    excess = np.zeros_like(change)
+    if len(change) >= 3:
+        excess[1:-1] = change[1:-1] - np.minimum(change[:-2], change[2:])
+    flagged = np.flatnonzero(np.any(excess > JUMP_THRESHOLD * scale, axis=1))
+    none = np.full(n, np.nan)
+    out = [StepTorque(float(t[k]), float(t[k + 1]), tau[k], tau[k + 1], none, none, none)
+           for k in range(len(h))]
+    if not flagged.size:
+        return out
+    masses = arm.mass_matrix((robot.q[flagged] + robot.q[flagged + 1]) / 2)
+    for i, k in enumerate(flagged):
+        jumps = excess[k] > JUMP_THRESHOLD * scale
+        left_slope, right_slope = delta[k - 1] / h[k - 1], delta[k + 1] / h[k + 1]
+        missing = masses[i] @ ((robot.dq[k + 1] - robot.dq[k]) / h[k]
+                               - (robot.ddq[k] + robot.ddq[k + 1]) / 2)
+        offset = _mean_offset(tau[k], tau[k + 1], left_slope, right_slope, h[k])
+        error = np.abs(offset - missing)  # (G, n)
+        best = np.argmin(error, axis=0)
+        better = error[best, np.arange(n)] < np.abs(missing)
+        use = jumps & better
+        if not np.any(use):
+            continue
+        switch = np.where(use, t[k] + _GRID[best] * h[k], np.nan)
+        out[k] = StepTorque(float(t[k]), float(t[k + 1]), tau[k], tau[k + 1], switch,
+                            left_slope, right_slope)
+    return out
