@@ -173,7 +173,8 @@ class VerificationReport:
         gate = ("reported only" if self.drift_tolerance is None else
                 f"tolerance {self.drift_tolerance * 1000:.4g} mm from the path, {self.drift_rule}")
         out.append(f"  open-loop drift ({sim.method}, rtol {sim.rtol:g}, atol {sim.atol:g}, "
-                   f"torque linear between samples, {sim.seconds:.2f} s; {gate}):")
+                   f"torque linear between samples but at its jumps, {sim.seconds:.2f} s; "
+                   f"{gate}):")
         for r, d in enumerate(sim.robots, start=1):
             out.append(f"    robot {r} ({d.robot}): from the path ≤ {d.max_path_drift * 1000:.4g} "
                        f"mm ({d.end_path_drift * 1000:.4g} mm at the end); from the plan ≤ "
