@@ -35,11 +35,12 @@ as h² where only the smooth O(h²) interpolation error is left, but not everywh
 friction's sign switch, the switch instant's resolution), so the rule is the envelope
 ∝ h: every measured drift is below 0.22 m/s · h, and 2 m/s leaves a factor 9 (14 at 1000 Hz)
 for noise and other plans. Infeasible plans are far above: the corner plans of a planner that
-did not stop at corners drift 71 to 81 mm at every rate; torques scaled by 1.02 drift 9 to
-21 mm. The floor keeps the gate from tightening without end at high rates, where the
-integrator and the Coulomb handling, not the samples, set the drift. The rule was measured on
-plans of 0.47 to 0.75 s: an open loop drifts more the longer it runs, so for long plans pass
-``drift_tolerance`` explicitly (or None to report the drift only).
+did not stop at corners drift 71 to 81 mm at every rate (10 to 160 times the tolerance);
+torques scaled by 1.02 drift 9 to 21 mm (2.7 times the tolerance at 250 Hz, 10 at 1000 Hz),
+and other checks fail both. The floor keeps the gate from tightening without end at high
+rates, where the integrator and the Coulomb handling, not the samples, set the drift. The
+rule was measured on plans of 0.47 to 0.75 s: an open loop drifts more the longer it runs,
+so for long plans pass ``drift_tolerance`` explicitly (or None to report the drift only).
 """
 
 from __future__ import annotations

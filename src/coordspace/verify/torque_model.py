@@ -29,7 +29,7 @@ and last steps stay linear.
 
 The model only moves impulse *within* a step, by at most :math:`|J| h/2` (θ ∈ [0, 1], the
 pieces on the samples' own trends): it removes the O(h) error of correct plans (the
-corner-stop plans above drift 0.03 mm at 1000 Hz with it), and cannot supply the impulse of
+corner-stop plans above drift 0.055 mm at 1000 Hz with it), and cannot supply the impulse of
 a velocity jump that no torque within the limits could make (a 1.7 rad/s jump in 1 ms needs
 ~1 N m s; a 50 N m switch moves at most 0.025 N m s).
 """
