@@ -55,8 +55,9 @@ column scaled by 1.05 leaves Δq but stretches h: the residual is 5 % of Δq, ~2
 describes a possible motion; what it loses is the guarantee between samples that the limit
 audit's interpolation tolerance and the drift tolerance assume from the export rate. So no
 step may be longer than the export period :math:`1/f` (``rate_hz``) by more than a relative
-1e-9 (t is written to 17 digits; ``arange`` rounding is ~1e-16 of t); shorter steps (the last
-one, or extra samples) are fine.
+1e-9 (t is written to 17 digits; ``arange`` rounding is ~1e-16 of t) plus 2e-12 · max(T, 1) s
+(the exporter moves a last sample that falls within 1e-12 · max(T, 1) s of the duration T
+onto it); shorter steps (the last one, or extra samples) are fine.
 """
 
 from __future__ import annotations
@@ -327,11 +328,13 @@ def _worst(name, motion, ratios, values, lowers, uppers) -> StepCheck:
 
 
 def check_sampling(motion: PlannedMotion) -> SamplingCheck:
-    """Every step at most the export period 1 / ``motion.rate_hz`` (relative 1e-9)."""
+    """Every step at most the export period 1 / ``motion.rate_hz`` (see the module notes)."""
     steps = np.diff(motion.t)
     period = 1.0 / motion.rate_hz
     k = int(np.argmax(steps))
-    failures = int(np.count_nonzero(steps > period * (1 + SAMPLING_TOLERANCE)))
+    # the exporter moves a last sample within 1e-12 · max(T, 1) s of the duration onto it
+    allowed = period * (1 + SAMPLING_TOLERANCE) + 2e-12 * max(float(motion.t[-1]), 1.0)
+    failures = int(np.count_nonzero(steps > allowed))
     return SamplingCheck(period, float(steps[k]), k, (float(motion.t[k]),
                                                       float(motion.t[k + 1])), failures)
 
