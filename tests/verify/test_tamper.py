@@ -350,7 +350,6 @@ def test_robots_at_rest_at_their_corners_pass(tmp_path):
     assert max(d.max_path_drift for d in report.drift.robots) < report.drift_tolerance / 4
 
 
-@pytest.mark.xfail(strict=False, reason="planner corner stops land separately")
 def test_a_corner_plan_by_the_planner_passes(tmp_path):
     scenario = tmp_path / "corner.yaml"
     scenario.write_text(yaml.safe_dump(_corner_scenario()))
