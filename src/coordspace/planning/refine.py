@@ -29,7 +29,7 @@ def fast_duration(scenario, curve, gridpoints: int = 150) -> float:
         sample, cons = reachability_constraints(system, gridpoints)
         if cons.nonlinear:
             return time_scale(scenario, curve, gridpoints=gridpoints).duration
-        x0, x1 = _free_ends(sample, 0.0, 0.0)
+        x0, x1 = _free_ends(sample.ds[[0, -1]], 0.0, 0.0)
         return solve_reachability(cons, x_start=x0, x_end=x1).duration
     except CoordspaceError:
         return np.inf

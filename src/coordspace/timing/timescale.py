@@ -70,20 +70,24 @@ def reachability_constraints(system: CoupledSystem,
     return sample, cons
 
 
-def _stands_still_at_an_end(curve, x0: float, x1: float) -> bool:
-    """Whether an end asks for rest where the curve stands still (a free end, see below)."""
-    ends = curve.evaluate(np.array([0.0, 1.0]))
-    still = (np.abs(ends.ds1) <= 1e-12) & (np.abs(ends.ds2) <= 1e-12)
-    return bool((still[0] and x0 == 0) or (still[1] and x1 == 0))
-
-
-def _free_ends(sample, x0: float, x1: float):
+def _free_ends(ds: np.ndarray, x0: float, x1: float):
     """None (free) for an end where the curve stands still (ds1 = ds2 = 0) and rest is asked.
 
     There both robots are at rest whatever σ̇ is, so "rest to rest" asks nothing of σ̇.
+
+    Args:
+        ds: ds_r/dσ at the curve's ends, shape (2, 2) (σ = 0, then σ = 1).
+        x0: σ̇² asked at the start.
+        x1: σ̇² asked at the end.
     """
-    still = np.all(np.abs(sample.ds[[0, -1]]) <= 1e-12, axis=1)
+    still = np.all(np.abs(ds) <= 1e-12, axis=1)
     return (None if still[0] and x0 == 0 else x0), (None if still[1] and x1 == 0 else x1)
+
+
+def _end_slopes(curve) -> np.ndarray:
+    """ds_r/dσ at σ = 0 and σ = 1, shape (2, 2)."""
+    ends = curve.evaluate(np.array([0.0, 1.0]))
+    return np.stack((ends.ds1, ends.ds2), axis=1)
 
 
 def _stage_points(sigma: np.ndarray, per_stage: int) -> tuple[np.ndarray, np.ndarray]:
@@ -184,7 +188,8 @@ def time_scale(
     x0, x1 = float(start_speed) ** 2, float(end_speed) ** 2
     requested = method
     if method == "auto":
-        method = "reachability" if _stands_still_at_an_end(curve, x0, x1) else "integration"
+        free = _free_ends(_end_slopes(curve), x0, x1)
+        method = "reachability" if None in free else "integration"
     if method == "reachability":
         sample, cons = reachability_constraints(system, gridpoints)
         if cons.nonlinear:
@@ -192,7 +197,7 @@ def time_scale(
                 "method", method,
                 f"cannot handle {cons.nonlinear} (not linear in σ̈ and σ̇²): use "
                 "method='integration' or 'dynamic_programming'")
-        x0, x1 = _free_ends(sample, x0, x1)
+        x0, x1 = _free_ends(sample.ds[[0, -1]], x0, x1)
         if continuous:
             solution = _continuous_reachability(system, cons, sample.s, x0, x1, scheme)
         else:
