@@ -170,3 +170,38 @@ def test_a_blend_removes_the_stop_and_shortens_the_motion(corner):
     # the arc (r = 2 cm, 90°) is shorter than the corner it cuts by 2r − πr/2
     cut = corner.robots[0].path.length - blended.robots[0].path.length
     assert cut == pytest.approx(0.02 * (2 - np.pi / 2), rel=1e-9)
+
+
+_MOVES = {"start": [0.70, 0.30], "moves": [{"line": [0.62, 0.02]},
+                                         {"arc": {"via": [0.58, -0.12], "to": [0.51, -0.24]}}]}
+VARIANTS = {
+    "path_speed_and_acceleration": {"path_speed_limit": 2.0,
+                                    "joint_acceleration_limits": [1000.0, 1000.0]},
+    "velocity_limits": {"joint_velocity_limits": [3.0, 4.0]},
+    "viscous_friction": {"viscous_friction": [0.05, 0.02]},
+    "coulomb_friction": {"coulomb_friction": [0.3, 0.1]},
+    "torque_speed_lines": {"no_load_speeds": [20.0, 25.0]},
+    "acceleration_limits": {"joint_acceleration_limits": [30.0, 60.0]},
+    "gravity": {"torque_limits": [60.0, 20.0]},
+    "corner_and_arc": {},
+}
+
+
+@pytest.mark.parametrize(("variant", "curve"), [(v, c) for v in VARIANTS for c in ("s1**2", "s1")])
+def test_default_is_exact_where_the_binding_limit_changes(variant, curve):
+    """Where one limit takes over from another (a kink of a bang arc, a corner of the MVC on
+    a velocity-limit arc), where the motion joins the braking curve, at corners and at
+    arcs, the integration's knots keep the stages consistent: the default needs no
+    noticeable slowdown (≤ 1e-6) for any kind of limit."""
+    data = copy.deepcopy(_demo_dict())
+    for robot in data["robots"]:
+        robot.update(VARIANTS[variant])
+    if variant == "gravity":
+        data["gravity"] = 9.81
+    if variant == "corner_and_arc":
+        data["robots"][0]["path"] = copy.deepcopy(_MOVES)
+        data["robots"][1]["path"] = {"waypoints": [[0.85, 0.15], [0.55, 0.10], [0.30, -0.03]]}
+    scenario = scenario_from_dict(data)
+    default = time_scale(scenario, CoordinationCurve.from_expression(curve))
+    assert default.method == "integration" and default.audit().passed
+    assert default.solution.info["time_stretch"] - 1.0 <= 1e-6

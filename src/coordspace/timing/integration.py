@@ -167,12 +167,12 @@ def _check(system, model, status: int, where: float) -> None:
 
 def _split_kinks(model, sigma, x, u_stage):
     """The knots with those of :func:`~.integration_kinks.kink_knots` inserted."""
-    stage, ks, kx, ku = kink_knots(model, sigma, x, u_stage[0], u_stage[1], 1e-9)
+    stage, ks, kx, before, after = kink_knots(model, sigma, x, u_stage[0], u_stage[1], 1e-9)
     if not len(stage):
         return sigma, x, u_stage
     at = stage + 1
-    u0 = np.insert(u_stage[0], at, ku)
-    u1 = np.insert(u_stage[1], stage, ku)
+    u0 = np.insert(u_stage[0], at, after)
+    u1 = np.insert(u_stage[1], stage, before)
     return np.insert(sigma, at, ks), np.insert(x, at, kx), np.stack((u0, u1))
 
 

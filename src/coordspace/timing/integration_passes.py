@@ -14,11 +14,13 @@ import numpy as np
 
 from coordspace.timing.coefficient_splines import fields
 from coordspace.timing.integration_steps import (
+    FREE_STAGE,
+    MVC_STAGE,
     bang_slope,
     chord_error,
+    curve_value,
     dopri_step,
     hermite_mid,
-    hermite_value,
     locate_cap,
     stage_time,
     step_errors,
@@ -39,7 +41,7 @@ __all__ = [
 ]
 
 #: stage types of B: a braking arc (σ̈ = α) or along the MVC
-_FREE, _ON_MVC = 0, 1
+_FREE, _ON_MVC = FREE_STAGE, MVC_STAGE
 #: status codes of the sweeps
 OK, END_TOO_FAST, CANNOT_BRAKE, TOO_MANY, END_UNREACHABLE, START_TOO_FAST = range(6)
 
@@ -57,6 +59,7 @@ def backward_pass(model, breaks, lo, hi, x_end, tol, ktol, x_ref, h_max, fs, fx,
     """
     f = scratch(model)
     empty = np.empty(0)
+    forward = np.empty(0, dtype=np.int64)  # F's stages: all integrated up with σ̈ = β
     s = hi
     top = mvc(model, s, f)[0]
     if x_end > top * (1.0 + 1e-9):
@@ -91,11 +94,13 @@ def backward_pass(model, breaks, lo, hi, x_end, tol, ktol, x_ref, h_max, fs, fx,
                 s1 = slide_end(model, f, lo, hi, s1, s, -1, True)[1]
                 x1, u1, _ = on_mvc(model, s1, f, lo, hi, -1)
                 on, at_stop = False, False
-            if s1 <= f_end and x1 >= hermite_value(fs, fx, f0, f1, s1):  # meets F
+            if s1 <= f_end and x1 >= curve_value(model, f, fs, fx, f0, f1, forward, s1, lo,
+                                                 hi):  # meets F
                 a, b = s1, s
                 for _ in range(60):
                     mid = 0.5 * (a + b)
-                    if mvc_at(model, mid, f, lo, hi) >= hermite_value(fs, fx, f0, f1, mid):
+                    top_mid = mvc_at(model, mid, f, lo, hi)
+                    if top_mid >= curve_value(model, f, fs, fx, f0, f1, forward, mid, lo, hi):
                         a = mid
                     else:
                         b = mid
@@ -118,15 +123,17 @@ def backward_pass(model, breaks, lo, hi, x_end, tol, ktol, x_ref, h_max, fs, fx,
                 h *= max(0.2, step_factor(e_ode, e_knot))
                 continue
             s1 = s - h
-            if s1 <= f_end and x1 >= hermite_value(fs, fx, f0, f1, s1):  # meets F in this step
-                ha = locate_cap(model, f, s, x, k1, h, -1, lo, hi, fs, fx, f0, f1, x_ref)[0]
+            # meets F in this step
+            if s1 <= f_end and x1 >= curve_value(model, f, fs, fx, f0, f1, forward, s1, lo, hi):
+                ha = locate_cap(model, f, s, x, k1, h, -1, lo, hi, fs, fx, f0, f1, forward,
+                                x_ref)[0]
                 xc, kc, _ = dopri_step(model, f, s, x, k1, -ha, -1)
                 kt[n - 1], ua[n - 1], ub[n - 1] = _FREE, 0.5 * k1, 0.5 * kc
                 ks[n], kx[n] = s - ha, xc
                 return n + 1, OK, s - ha
             if above(model, f, s1, x1):  # reaches the MVC in this step
                 ha, hb = locate_cap(model, f, s, x, k1, h, -1, lo, hi, empty, empty, empty,
-                                    empty, x_ref)
+                                    empty, forward, x_ref)
                 if ha <= 1e-12 * max(h, 1e-3):
                     # grazing the MVC where B just left it (e.g. at a zero-inertia point):
                     # a short capped step B(σ − h) = min(x_max, B − 2αh), longer if repeated
@@ -259,10 +266,10 @@ def forward_pass(model, breaks, bs, bx, bt, b0, b1, lo, hi, x_start, follow, tol
         if (e_ode > 1.0 or e_knot > 1.0) and hs > 1e-12:
             h = hs * max(0.2, step_factor(e_ode, e_knot))
             continue
-        if (x1 > hermite_value(bs, bx, b0, b1, s + h_eff)) if capped else \
+        if (x1 > curve_value(model, f, bs, bx, b0, b1, bt, s + h_eff, lo, hi)) if capped else \
                 above(model, f, s + h_eff, x1):
-            ha = locate_cap(model, f, s, x, k1, h_eff, 1, lo, hi, bs, bx, b0, b1, x_ref)[0]
-            xb = hermite_value(bs, bx, b0, b1, s + ha) if capped else \
+            ha = locate_cap(model, f, s, x, k1, h_eff, 1, lo, hi, bs, bx, b0, b1, bt, x_ref)[0]
+            xb = curve_value(model, f, bs, bx, b0, b1, bt, s + ha, lo, hi) if capped else \
                 dopri_step(model, f, s, x, k1, ha, 1)[0]
             if ha > 1e-12 * max(hs, 1e-3):
                 u0[n - 1], u1[n - 1] = 0.5 * k1, 0.5 * bang_slope(model, f, s + ha, xb, 1)

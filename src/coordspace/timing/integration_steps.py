@@ -4,7 +4,7 @@ A step integrates x = σ̇² over σ with σ̈ = β (forward) or α (backward), 
 :mod:`~coordspace.timing.phase_plane`. Its length is limited by the integration error and by
 the time error of the stage representation (x linear between knots, :func:`chord_error`);
 :func:`locate_cap` finds, by regula falsi on the step length, where a step reaches its cap
-(the MVC, or a curve of knots interpolated by :func:`hermite_value`).
+(the MVC, or a curve of knots evaluated by :func:`curve_value`).
 """
 
 from __future__ import annotations
@@ -18,11 +18,13 @@ from coordspace.timing.coefficient_splines import fields
 from coordspace.timing.phase_plane import accel_bounds, mvc_at
 
 __all__ = [
+    "FREE_STAGE",
+    "MVC_STAGE",
     "bang_slope",
     "chord_error",
+    "curve_value",
     "dopri_step",
     "hermite_mid",
-    "hermite_value",
     "locate_cap",
     "stage_errors",
     "stage_time",
@@ -117,41 +119,66 @@ def stage_errors(sigma, x, u0, u1):
     return out
 
 
-@nb.njit(cache=True)
-def hermite_value(bs, bx, b0, b1, sigma):
-    """B at σ: cubic Hermite on its stage from the knots' x and σ̈ at the stage ends."""
-    j = min(max(np.searchsorted(bs, sigma, side="right") - 1, 0), len(bs) - 2)
-    h = bs[j + 1] - bs[j]
-    if h <= 0:
-        return bx[j + 1]
-    t = (sigma - bs[j]) / h
-    m0, m1 = 2.0 * b0[j] * h, 2.0 * b1[j] * h
-    return ((2 * t - 3) * t * t + 1) * bx[j] + ((t - 2) * t + 1) * t * m0 \
-        + (3 - 2 * t) * t * t * bx[j + 1] + (t - 1) * t * t * m1
+#: stage types of a curve of knots: a bang arc, integrated from one of its ends, or along
+#: the MVC
+FREE_STAGE, MVC_STAGE = 0, 1
 
 
 @nb.njit(cache=True)
-def _gap(model, f, sigma, x, lo, hi, bs, bx, b0, b1):
-    """x minus its cap: the MVC (backward, empty B) or B (forward)."""
+def curve_value(model, f, cs, cx, c0, c1, ctype, sigma, lo, hi):
+    """x at σ on a curve of knots, as its sweep integrated it.
+
+    The forward curve F (``ctype`` empty) was integrated up from each stage's lower knot with
+    σ̈ = β, the braking curve B down from each stage's upper knot with σ̈ = α (``ctype``
+    FREE_STAGE) or along the MVC (MVC_STAGE); one Dormand–Prince step from that knot gives
+    its value to the sweeps' tolerance, where a cubic Hermite of the knots would be off by
+    O(h⁴) (~1e-8 of x on long stages) — enough to make a short stage that starts where two
+    curves meet inconsistent (σ̈ off by that error / the stage's length).
+    """
+    j = min(max(np.searchsorted(cs, sigma, side="right") - 1, 0), len(cs) - 2)
+    if cs[j + 1] - cs[j] <= 0:
+        return cx[j + 1]
+    if len(ctype) == 0:
+        if sigma == cs[j]:
+            return cx[j]
+        return dopri_step(model, f, cs[j], cx[j], 2.0 * c0[j], sigma - cs[j], 1)[0]
+    if ctype[j] == MVC_STAGE:
+        return mvc_at(model, sigma, f, lo, hi)
+    if sigma == cs[j + 1]:
+        return cx[j + 1]
+    return dopri_step(model, f, cs[j + 1], cx[j + 1], 2.0 * c1[j], sigma - cs[j + 1], -1)[0]
+
+
+@nb.njit(cache=True)
+def _gap(model, f, sigma, x, lo, hi, bs, bx, b0, b1, bt):
+    """x minus its cap: the MVC (empty curve), F (backward) or B (forward)."""
     if len(bs) > 1:
-        return x - hermite_value(bs, bx, b0, b1, sigma)
+        return x - curve_value(model, f, bs, bx, b0, b1, bt, sigma, lo, hi)
     return x - mvc_at(model, sigma, f, lo, hi)
 
 
 @nb.njit(cache=True)
-def locate_cap(model, f, s, x, k1, h, d, lo, hi, bs, bx, b0, b1, x_ref):
-    """Bracket [ha, hb] of the step length at which the step reaches its cap (Illinois)."""
+def locate_cap(model, f, s, x, k1, h, d, lo, hi, bs, bx, b0, b1, bt, x_ref):
+    """Bracket [ha, hb] of the step length at which the step reaches its cap (Illinois).
+
+    For the MVC, ha lies below it and hb above; for a curve of knots (F or B) the point on
+    it is returned as both ends as soon as it is found to 1e-14 · x_ref.
+    """
     ha, hb = 0.0, h
-    pa = _gap(model, f, s, x, lo, hi, bs, bx, b0, b1)
+    pa = _gap(model, f, s, x, lo, hi, bs, bx, b0, b1, bt)
     pb = _gap(model, f, s + d * h, dopri_step(model, f, s, x, k1, d * h, d)[0], lo, hi, bs, bx,
-              b0, b1)
+              b0, b1, bt)
     side = 0
     for _ in range(100):
         hc = hb - pb * (hb - ha) / (pb - pa) if pb != pa else 0.5 * (ha + hb)
         if not (ha < hc < hb):
             hc = 0.5 * (ha + hb)
         pc = _gap(model, f, s + d * hc, dopri_step(model, f, s, x, k1, d * hc, d)[0], lo, hi, bs,
-                  bx, b0, b1)
+                  bx, b0, b1, bt)
+        if abs(pc) < 1e-14 * x_ref:
+            if len(bs) > 1:  # on a curve: its callers take this point (the bracket's ends
+                return hc, hc  # may still be far apart)
+            break
         if pc > 0:
             hb, pb = hc, pc
             if side == 1:
@@ -162,6 +189,6 @@ def locate_cap(model, f, s, x, k1, h, d, lo, hi, bs, bx, b0, b1, x_ref):
             if side == -1:
                 pb *= 0.5
             side = -1
-        if hb - ha < 1e-15 or abs(pc) < 1e-14 * x_ref:
+        if hb - ha < 1e-15:
             break
     return ha, hb
