@@ -144,11 +144,13 @@ def main() -> int:
           f"N = 1000 (coefficients + solve): {speedup:.0f}x "
           f"({'ok' if speedup >= 30 else 'MISSED'})")
 
-    # continuous-time torque violation: toppra's spline output against our exact motion
-    ours_traj = time_scale(scenario, curve, gridpoints=1000)
+    # continuous-time torque violation: toppra's spline output against our motions
+    ours_traj = time_scale(scenario, curve, method="reachability", gridpoints=1000)
     ours_ratio = ours_traj.audit(per_stage=32).max_torque_ratio
-    print(f"worst continuous-time torque ratio at N = 1000: toppra's spline output "
-          f"{top_violation:.4f} ({(top_violation - 1) * 100:+.2f}%), ours {ours_ratio:.12f}")
+    print(f"worst continuous-time torque ratio at N = 1000 (32 instants per stage): toppra's "
+          f"spline output "
+          f"{top_violation:.4f} ({(top_violation - 1) * 100:+.2f}%), our reachability "
+          f"{ours_ratio:.12f}")
 
     # the default (auto: the exact integration) against two references, and its run time
     from coordspace.timing.integration import solve_integration
@@ -172,7 +174,8 @@ def main() -> int:
           f"{tight:.10f} s; relative error {err_r:.1e} / {err_t:.1e} (target 1e-6: "
           f"{'ok' if ok_err else 'MISSED'}); audit "
           f"{'passed' if default.audit().passed else 'FAILED'}, time stretch "
-          f"{default.solution.info.get('time_stretch', 1.0) - 1:.1e}")
+          f"{default.solution.info.get('time_stretch', 1.0) - 1:.1e}, worst torque ratio at 32 "
+          f"instants per stage {default.audit(per_stage=32).max_torque_ratio:.12f}")
     print(f"  run time: solve {t_int * 1e3:.1f} ms best ({t_med * 1e3:.1f} median; target 5 ms: "
           f"{'ok' if t_int <= 5e-3 else 'MISSED'}), whole time_scale with the continuous "
           f"audit {t_auto * 1e3:.1f} ms best ({t_auto_med * 1e3:.1f} median); toppra's default "
