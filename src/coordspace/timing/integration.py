@@ -55,13 +55,14 @@ from coordspace.timing.integration_passes import (
     backward_pass,
     forward_pass,
 )
-from coordspace.timing.integration_steps import bang_slope, dopri_step, stage_errors
+from coordspace.timing.integration_steps import dopri_step, stage_errors
 from coordspace.timing.phase_plane import (
     TORQUE,
     accel_bounds,
     build_model,
     grid_mvc,
     mvc,
+    on_mvc,
     row_name,
     scratch,
 )
@@ -104,13 +105,18 @@ def _phase(system, model, breaks, lo, hi, xs, xe, tolerance, knot_tolerance, x_r
     bt, b0, b1 = (a[:nb_ - 1][::-1].copy() for a in (back[2], back[4], back[3]))
     # the forward curve up to the meeting point, its last step ending there
     k = int(np.searchsorted(fs, meet, side="left")) - 1
-    if k >= 0 and meet > fs[k]:
+    if k >= 0 and meet > fs[k] and k == len(fs) - 1:
+        # B meets F beyond its end, where F reached the MVC: F goes on along the MVC
         work = scratch(model)
-        k1 = 2 * f0[k] if k < len(f0) else bang_slope(model, work, fs[k], fx[k], 1)
-        x_meet, k7, _ = dopri_step(model, work, fs[k], fx[k], k1, meet - fs[k], 1)
+        u_start = on_mvc(model, fs[k], work, lo, hi, 1)[1]
+        x_meet, u_end, _ = on_mvc(model, meet, work, lo, hi, 1)
+        head = (np.append(fs, meet), np.append(fx, x_meet), np.append(f0, u_start),
+                np.append(f1, u_end))
+    elif k >= 0 and meet > fs[k]:
+        work = scratch(model)
+        x_meet, k7, _ = dopri_step(model, work, fs[k], fx[k], 2 * f0[k], meet - fs[k], 1)
         head = (np.append(fs[:k + 1], meet), np.append(fx[:k + 1], x_meet),
-                np.append(f0[:k], f0[k] if k < len(f0) else 0.5 * k1),
-                np.append(f1[:k], 0.5 * k7))
+                np.append(f0[:k], f0[k]), np.append(f1[:k], 0.5 * k7))
     else:
         head = (fs[:1], fx[:1], empty, empty)
     bx[0] = head[1][-1]
@@ -168,12 +174,41 @@ def _check(system, model, status: int, where: float) -> None:
 def _split_kinks(model, sigma, x, u_stage):
     """The knots with those of :func:`~.integration_kinks.kink_knots` inserted."""
     stage, ks, kx, before, after = kink_knots(model, sigma, x, u_stage[0], u_stage[1], 1e-9)
+    return _insert(sigma, x, u_stage, stage, ks, kx, before, after)
+
+
+def _insert(sigma, x, u_stage, stage, ks, kx, before, after):
+    """Knots (ks, kx) inserted into the stages ``stage``, with σ̈ ``before`` and ``after``."""
     if not len(stage):
         return sigma, x, u_stage
     at = stage + 1
     u0 = np.insert(u_stage[0], at, after)
     u1 = np.insert(u_stage[1], stage, before)
     return np.insert(sigma, at, ks), np.insert(x, at, kx), np.stack((u0, u1))
+
+
+#: Stages shorter than this in σ are slivers (see :func:`_consistent_slivers`).
+_SLIVER = 1e-8
+
+
+def _consistent_slivers(sigma, x, u_stage):
+    """x at the end of each sliver made consistent with its integrated σ̈.
+
+    The sweeps leave stages of ~1e-9 in σ (~1e-9 s) at some switching points. Their σ̈ is
+    the integrated one, but the difference of x across them is rounding (~1e-14 of x from
+    the maximum-velocity curve's roots), which over ~1e-9 s means σ̈ wrong by ~1e-5. There
+    x at the far end is set to x + 2 h σ̈ (σ̈ the stage's mean), a change of ~1e-14 that the
+    following stage, many orders longer, does not feel. An end at rest (a stop) stays, and
+    the near end moves instead.
+    """
+    x = x.copy()
+    for k in np.flatnonzero(np.diff(sigma) < _SLIVER):
+        step = (u_stage[0, k] + u_stage[1, k]) * (sigma[k + 1] - sigma[k])
+        if x[k + 1] != 0.0:
+            x[k + 1] = max(x[k] + step, 0.0)
+        elif x[k] != 0.0 and k > 0:
+            x[k] = max(x[k + 1] - step, 0.0)
+    return sigma, x, u_stage
 
 
 def solve_integration(
@@ -263,7 +298,7 @@ def solve_integration(
     sigma = np.concatenate([k[0, int(i > 0):] for i, k in enumerate(knots)])
     x = np.maximum(np.concatenate([k[1, int(i > 0):] for i, k in enumerate(knots)]), 0.0)
     u_stage = np.concatenate(stages, axis=1)
-    sigma, x, u_stage = _split_kinks(model, sigma, x, u_stage)
+    sigma, x, u_stage = _consistent_slivers(*_split_kinks(model, sigma, x, u_stage))
     h = np.diff(sigma)
     solution = PhaseSolution("integration", sigma, x, np.diff(x) / (2 * h),
                              max_velocity=grid_mvc(model, sigma)[0],

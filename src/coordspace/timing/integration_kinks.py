@@ -139,7 +139,7 @@ def _bang_kink(model, f, sigma, x, u0, u1, k, rtol):
 
 
 @nb.njit(cache=True)
-def _cap_kink(model, f, sigma, x, k):
+def _cap_kink(model, f, sigma, x, u0, u1, k, rtol):
     """Where the binding velocity limit changes inside stage k of a velocity-limit arc.
 
     Returns (t, x, σ̈ before, σ̈ after), t = −1 for none.
@@ -149,11 +149,15 @@ def _cap_kink(model, f, sigma, x, k):
     ends = (sigma[k], sigma[k] + t_end * h)
     kinds = np.empty(2, dtype=np.int64)
     rows = np.empty(2, dtype=np.int64)
+    u = (u0[k], u1[k])
     for i in range(2):
         top, kind, _, _, _ = mvc(model, ends[i], f)
         if kind == TORQUE or abs(x[k + i] - top) > 1e-9 * max(top, 1e-300):
             return -1.0, 0.0, 0.0, 0.0  # not on a velocity-limit arc
         _, kinds[i], rows[i] = velocity_cap(model, f)
+        slide = _cap_ddsigma(model, f, ends[i], kinds[i], rows[i], x[k + i])
+        if abs(u[i] - slide) > rtol * (1.0 + abs(slide)):
+            return -1.0, 0.0, 0.0, 0.0  # it touches the MVC at its ends, but brakes between
     if kinds[0] == kinds[1] and rows[0] == rows[1]:
         return -1.0, 0.0, 0.0, 0.0
     lo, hi = 0.0, t_end
@@ -203,7 +207,7 @@ def kink_knots(model, sigma, x, u0, u1, rtol):
         t, xs, before = _bang_kink(model, f, sigma, x, u0, u1, k, rtol)
         after = before
         if t < 0:
-            t, xs, before, after = _cap_kink(model, f, sigma, x, k)
+            t, xs, before, after = _cap_kink(model, f, sigma, x, u0, u1, k, rtol)
         if t <= 1e-6 or t >= 1.0 - 1e-6:
             continue  # none, or at a knot already
         out_k[count] = k

@@ -129,12 +129,15 @@ def curve_value(model, f, cs, cx, c0, c1, ctype, sigma, lo, hi):
     """x at σ on a curve of knots, as its sweep integrated it.
 
     The forward curve F (``ctype`` empty) was integrated up from each stage's lower knot with
-    σ̈ = β, the braking curve B down from each stage's upper knot with σ̈ = α (``ctype``
+    σ̈ = β (beyond its last knot, where it reached the MVC, it is the MVC), the braking curve B
+    down from each stage's upper knot with σ̈ = α (``ctype``
     FREE_STAGE) or along the MVC (MVC_STAGE); one Dormand–Prince step from that knot gives
     its value to the sweeps' tolerance, where a cubic Hermite of the knots would be off by
     O(h⁴) (~1e-8 of x on long stages) — enough to make a short stage that starts where two
     curves meet inconsistent (σ̈ off by that error / the stage's length).
     """
+    if len(ctype) == 0 and sigma > cs[-1]:
+        return mvc_at(model, sigma, f, lo, hi)  # F ended on the MVC: it goes on along it
     j = min(max(np.searchsorted(cs, sigma, side="right") - 1, 0), len(cs) - 2)
     if cs[j + 1] - cs[j] <= 0:
         return cx[j + 1]
@@ -175,10 +178,8 @@ def locate_cap(model, f, s, x, k1, h, d, lo, hi, bs, bx, b0, b1, bt, x_ref):
             hc = 0.5 * (ha + hb)
         pc = _gap(model, f, s + d * hc, dopri_step(model, f, s, x, k1, d * hc, d)[0], lo, hi, bs,
                   bx, b0, b1, bt)
-        if abs(pc) < 1e-14 * x_ref:
-            if len(bs) > 1:  # on a curve: its callers take this point (the bracket's ends
-                return hc, hc  # may still be far apart)
-            break
+        if abs(pc) < 1e-14 * x_ref and len(bs) > 1:
+            return hc, hc  # on a curve: its callers take this point (the bracket may be wide)
         if pc > 0:
             hb, pb = hc, pc
             if side == 1:
@@ -189,6 +190,6 @@ def locate_cap(model, f, s, x, k1, h, d, lo, hi, bs, bx, b0, b1, bt, x_ref):
             if side == -1:
                 pb *= 0.5
             side = -1
-        if hb - ha < 1e-15:
+        if hb - ha < 1e-15 or abs(pc) < 1e-14 * x_ref:
             break
     return ha, hb

@@ -7,7 +7,10 @@ the coefficients of both sides of every breakpoint.
 How ``auto`` chooses: the exact ``integration`` (bang-bang, every kind of limit, the
 converged optimum to ~1e-8 relative), except where the curve stands still at an end at which
 rest is asked (a timed motion pair from rest, e.g. a delay): there σ̇ is free and unbounded,
-which the integration cannot start from, and ``reachability`` is used. The integration's
+which the integration cannot start from, and ``reachability`` is used. Should the
+integration fail where a discretised method succeeds, ``auto`` falls back to reachability
+(dynamic programming for non-linear constraints), logs a warning and records why in
+``solution.info["fallback"]``. The integration's
 and dynamic programming's results are then slowed down by the least factor that meets every
 limit on the audit's dense states (``solution.info["time_stretch"]``, ~1e-7 for the
 integration).
@@ -24,21 +27,24 @@ grid's step (0.11 % slower at N = 1000 on the demo).
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 
 import numpy as np
 
-from coordspace.exceptions import ModelError
+from coordspace.exceptions import CoordspaceError, ModelError
 from coordspace.scenario import Scenario
 from coordspace.timing.audit import worst_ratio
 from coordspace.timing.constraints import LinearConstraints, linear_constraints
-from coordspace.timing.solution import PhaseSolution
+from coordspace.timing.solution import InfeasibleError, PhaseSolution
 from coordspace.timing.system import CoupledSystem, SystemSample
 from coordspace.timing.trajectory import AUDIT_PER_STAGE, Trajectory
 
 __all__ = ["METHODS", "reachability_constraints", "time_scale", "timing_grid"]
 
 METHODS = ("auto", "reachability", "integration", "dynamic_programming")
+
+logger = logging.getLogger(__name__)
 
 
 def timing_grid(system: CoupledSystem, gridpoints: int) -> np.ndarray:
@@ -187,9 +193,37 @@ def time_scale(
     system = CoupledSystem(scenario, curve)
     x0, x1 = float(start_speed) ** 2, float(end_speed) ** 2
     requested = method
+    fallback = None
     if method == "auto":
         free = _free_ends(_end_slopes(curve), x0, x1)
         method = "reachability" if None in free else "integration"
+    try:
+        solution = _solve(system, method, gridpoints, x0, x1, scheme, continuous, options)
+    except (InfeasibleError, ModelError) as exc:
+        if requested != "auto" or method != "integration":
+            raise
+        # the exact method failed where a discretised one may not: never leave a user
+        # without a motion that exists (and say so)
+        nonlinear = system.limits.has_torque_speed or any(
+            np.any(np.asarray(arm.viscous_friction) != 0) for arm in system.arms)
+        method = "dynamic_programming" if nonlinear else "reachability"
+        try:
+            solution = _solve(system, method, gridpoints, x0, x1, scheme, continuous, {})
+        except CoordspaceError:
+            raise exc from None
+        fallback = f"integration failed ({' '.join(str(exc).split())[:200]}); used {method}"
+        logger.warning("time scaling along %s: %s", getattr(curve, "label", curve), fallback)
+    solution.info["method_requested"] = requested
+    if fallback:
+        solution.info["fallback"] = fallback
+    trajectory = Trajectory.from_solution(system, solution)
+    if method != "reachability" and continuous:
+        trajectory = _least_stretch(system, trajectory)
+    return trajectory
+
+
+def _solve(system, method, gridpoints, x0, x1, scheme, continuous, options) -> PhaseSolution:
+    """The phase-plane solution of one method (see :func:`time_scale`)."""
     if method == "reachability":
         sample, cons = reachability_constraints(system, gridpoints)
         if cons.nonlinear:
@@ -205,20 +239,14 @@ def time_scale(
 
             solution = solve_reachability(cons, x_start=x0, x_end=x1, scheme=scheme,
                                           s=sample.s)
-        solution = _at_rest_at_stops(solution, system.stops)
-    elif method == "integration":
+        return _at_rest_at_stops(solution, system.stops)
+    if method == "integration":
         from coordspace.timing.integration import solve_integration
 
-        solution = solve_integration(system, x_start=x0, x_end=x1, **options)
-    else:
-        from coordspace.timing.dynamic_programming import solve_dynamic_programming
+        return solve_integration(system, x_start=x0, x_end=x1, **options)
+    from coordspace.timing.dynamic_programming import solve_dynamic_programming
 
-        solution = solve_dynamic_programming(system, x_start=x0, x_end=x1, **options)
-    solution.info["method_requested"] = requested
-    trajectory = Trajectory.from_solution(system, solution)
-    if method != "reachability" and continuous:
-        trajectory = _least_stretch(system, trajectory)
-    return trajectory
+    return solve_dynamic_programming(system, x_start=x0, x_end=x1, **options)
 
 
 def _at_rest_at_stops(solution: PhaseSolution, stops: np.ndarray) -> PhaseSolution:
