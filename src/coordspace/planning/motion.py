@@ -18,6 +18,7 @@ import numpy as np
 from coordspace.planning.solo import SoloMotion
 from coordspace.timing import CoupledSystem, PhaseSolution, Trajectory
 from coordspace.timing.curve import CurveSample
+from coordspace.timing.timescale import least_slowdown
 
 __all__ = ["MotionCurve", "exact_trajectory"]
 
@@ -92,9 +93,14 @@ class MotionCurve:
 
 
 def exact_trajectory(scenario, curve: MotionCurve, knots: int = 400) -> Trajectory:
-    """The motion pair itself: ``curve`` followed at the constant rate σ̇ = 1/T."""
+    """The motion pair itself: ``curve`` followed at the constant rate σ̇ = 1/T.
+
+    Each solo motion meets its limits on its own audit's instants; the pair is audited at
+    other instants, where a solo's stage may exceed a limit by ~1e-9, so the pair is slowed
+    down by the least factor that meets every limit at its own (usually 1).
+    """
     sigma = np.unique(np.concatenate((np.linspace(0.0, 1.0, knots), curve.breakpoints)))
     x = np.full(len(sigma), 1.0 / curve.makespan**2)
     sol = PhaseSolution("solo optima" if max(curve.starts) == 0 else "delay", sigma, x,
                         np.zeros(len(sigma) - 1))
-    return Trajectory.from_solution(CoupledSystem(scenario, curve), sol)
+    return least_slowdown(Trajectory.from_solution(CoupledSystem(scenario, curve), sol))

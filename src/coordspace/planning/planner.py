@@ -179,7 +179,7 @@ def plan(
         def delay_candidate(leader=leader, name=name):
             curve, cl = least_delay(space, solos, leader)
             exact = exact_trajectory(scenario, curve)
-            return PlanCandidate(name, curve.makespan, cl.lower_bound, 0.0, curve, exact,
+            return PlanCandidate(name, exact.duration, cl.lower_bound, 0.0, curve, exact,
                                  curve.label.removeprefix("delay: "))
 
         cand = _timed(name, delay_candidate)
@@ -200,9 +200,9 @@ def plan(
     together = MotionCurve(solos, (0.0, 0.0), "solo optima together")
     if clearance_along(space, together).is_clear(d0):
         cl = clearance_along(space, together)
-        tried.append(PlanCandidate("planner", together.makespan, cl.lower_bound, 0.0,
-                                   together, exact_trajectory(scenario, together),
-                                   "solo optima, compatible"))
+        exact = exact_trajectory(scenario, together)
+        tried.append(PlanCandidate("planner", exact.duration, cl.lower_bound, 0.0,
+                                   together, exact, "solo optima, compatible"))
     else:
         for k, seed in enumerate(b for b in baselines if b.method.startswith("delay")
                                  and b.feasible):

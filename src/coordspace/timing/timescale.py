@@ -40,7 +40,7 @@ from coordspace.timing.solution import InfeasibleError, PhaseSolution
 from coordspace.timing.system import CoupledSystem, SystemSample
 from coordspace.timing.trajectory import AUDIT_PER_STAGE, Trajectory
 
-__all__ = ["METHODS", "reachability_constraints", "time_scale", "timing_grid"]
+__all__ = ["METHODS", "least_slowdown", "reachability_constraints", "time_scale", "timing_grid"]
 
 METHODS = ("auto", "reachability", "integration", "dynamic_programming")
 
@@ -192,34 +192,49 @@ def time_scale(
             raise ModelError(name, value, "must be ≥ 0 [1/s]")
     system = CoupledSystem(scenario, curve)
     x0, x1 = float(start_speed) ** 2, float(end_speed) ** 2
-    requested = method
-    fallback = None
     if method == "auto":
         free = _free_ends(_end_slopes(curve), x0, x1)
-        method = "reachability" if None in free else "integration"
+        chosen = "reachability" if None in free else "integration"
+    else:
+        chosen = method
     try:
-        solution = _solve(system, method, gridpoints, x0, x1, scheme, continuous, options)
+        trajectory = _timed(system, chosen, gridpoints, x0, x1, scheme, continuous, options)
+        failure = (None if method != "auto" or chosen != "integration" or not continuous
+                   or trajectory.audit().passed
+                   else "its motion fails the audit: " + "; ".join(trajectory.audit().failures))
     except (InfeasibleError, ModelError) as exc:
-        if requested != "auto" or method != "integration":
+        if method != "auto" or chosen != "integration":
             raise
+        trajectory, failure = None, str(exc)
+    if failure is not None:
         # the exact method failed where a discretised one may not: never leave a user
-        # without a motion that exists (and say so)
+        # without a motion that exists, nor give one that fails its audit (and say so)
         nonlinear = system.limits.has_torque_speed or any(
             np.any(np.asarray(arm.viscous_friction) != 0) for arm in system.arms)
-        method = "dynamic_programming" if nonlinear else "reachability"
+        other = "dynamic_programming" if nonlinear else "reachability"
         try:
-            solution = _solve(system, method, gridpoints, x0, x1, scheme, continuous, {})
+            fallback = _timed(system, other, gridpoints, x0, x1, scheme, continuous, {})
         except CoordspaceError:
-            raise exc from None
-        fallback = f"integration failed ({' '.join(str(exc).split())[:200]}); used {method}"
-        logger.warning("time scaling along %s: %s", getattr(curve, "label", curve), fallback)
-    solution.info["method_requested"] = requested
-    if fallback:
-        solution.info["fallback"] = fallback
-    trajectory = Trajectory.from_solution(system, solution)
-    if method != "reachability" and continuous:
-        trajectory = _least_stretch(system, trajectory)
+            if trajectory is None:
+                raise
+        else:
+            note = f"integration failed ({' '.join(failure.split())[:200]}); used {other}"
+            logger.warning("time scaling along %s: %s", getattr(curve, "label", curve), note)
+            fallback.solution.info["fallback"] = note
+            trajectory = fallback
+    trajectory.solution.info["method_requested"] = method
     return trajectory
+
+
+def _timed(system, method, gridpoints, x0, x1, scheme, continuous, options) -> Trajectory:
+    """The trajectory of one method.
+
+    With ``continuous`` it is slowed down until it meets every limit on the audit's states
+    (a no-op where it already does).
+    """
+    trajectory = Trajectory.from_solution(
+        system, _solve(system, method, gridpoints, x0, x1, scheme, continuous, options))
+    return least_slowdown(trajectory) if continuous else trajectory
 
 
 def _solve(system, method, gridpoints, x0, x1, scheme, continuous, options) -> PhaseSolution:
@@ -260,7 +275,7 @@ def _at_rest_at_stops(solution: PhaseSolution, stops: np.ndarray) -> PhaseSoluti
                                info=dict(solution.info))
 
 
-def _least_stretch(system: CoupledSystem, trajectory: Trajectory, per_stage: int = AUDIT_PER_STAGE,
+def least_slowdown(trajectory: Trajectory, per_stage: int = AUDIT_PER_STAGE,
                    precision: float = 1e-10) -> Trajectory:
     """The trajectory slowed down uniformly by the least factor k ≥ 1 that meets every limit.
 
@@ -275,7 +290,7 @@ def _least_stretch(system: CoupledSystem, trajectory: Trajectory, per_stage: int
     down cannot mend (e.g. a holding torque) is left for the audit to report.
     """
     states = trajectory.audit_states(per_stage)
-    limits = system.limits
+    limits = trajectory.system.limits
     sol = trajectory.solution
     first = worst_ratio(states, limits)
     if first <= 1.0:
