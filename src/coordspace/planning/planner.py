@@ -18,6 +18,8 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from coordspace.cspace import clearance_along, map_coordination_space, require_monotone_path
 from coordspace.exceptions import CoordspaceError
 from coordspace.planning.baselines import diagram_path, least_delay, smooth_monotone
@@ -123,6 +125,15 @@ def _timed(method, fn) -> PlanCandidate:
                          time.perf_counter() - t0, cand.curve, cand.trajectory, cand.note)
 
 
+def _timed_exactly(scenario: Scenario, curve, gridpoints: int) -> Trajectory | None:
+    """The default (exact) time scaling along ``curve`` when it passes its audit, else None."""
+    try:
+        exact = time_scale(scenario, curve, gridpoints=gridpoints)
+    except CoordspaceError:
+        return None
+    return exact if exact.audit().passed else None
+
+
 def plan(
     scenario: Scenario,
     resolution: int = 150,
@@ -156,13 +167,19 @@ def plan(
     fine = (solos[0].optimum, solos[1].optimum)
     t_lb = max(fine)
 
+    # candidates are compared with the fast time scaling (reachability, 0.1% above the
+    # optimum at 1000 knots); the winner is then timed exactly
+    linear = not (any(np.any(np.asarray(a.viscous_friction) != 0) for a in scenario.arms)
+                  or any(a.no_load_speeds is not None for a in scenario.arms))
+    fast = "reachability" if linear else "auto"
+
     def along(method: str, curve: CoordinationCurve, note: str = "") -> PlanCandidate:
         cl = clearance_along(space, curve)
         if not cl.is_clear(d0):
             raise CoordspaceError(
                 f"collides: distance {cl.sampled_minimum * 1000:.3g} mm at s1 = {cl.s1:.3f}, "
                 f"s2 = {cl.s2:.3f}" if cl.sampled_minimum <= d0 else "not certified clear")
-        tr = time_scale(scenario, curve, gridpoints=gridpoints)
+        tr = time_scale(scenario, curve, method=fast, gridpoints=gridpoints)
         return PlanCandidate(method, tr.duration, cl.lower_bound, 0.0, curve, tr, note)
 
     report(0.25, "baselines")
@@ -224,8 +241,13 @@ def plan(
                  if c.trajectory.audit().passed), None)
     if best is None:
         raise CoordspaceError("no candidate trajectory passes the continuous-time audit")
+    trajectory = best.trajectory
+    if trajectory.solution.info.get("method_requested") == "reachability":
+        exact = _timed_exactly(scenario, best.curve, gridpoints)
+        if exact is not None and exact.duration <= trajectory.duration:
+            trajectory = exact
     total = time.perf_counter() - t_start
-    best = PlanCandidate("planner", best.makespan, best.clearance, total, best.curve,
-                         best.trajectory, best.note)
+    best = PlanCandidate("planner", trajectory.duration, best.clearance, total, best.curve,
+                         trajectory, best.note)
     report(1.0, "done")
     return PlanResult(best, tuple(baselines), t_lb, fine, cmap, total)

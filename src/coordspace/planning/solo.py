@@ -71,9 +71,12 @@ class SoloMotion:
     def optimum(self) -> float:
         """T_r* [s]: the exact minimum time, before any slowing down for the audit.
 
-        The exact method's duration agrees with the converged optimum to its tolerance
-        (1e-9 relative), so it bounds every coordination's makespan from below; the motion
-        itself may be slowed down by a hair (``duration`` ≥ ``optimum``).
+        The exact method's duration agrees with the converged optimum to ~1e-8 relative, so
+        it bounds every coordination's makespan from below; the motion itself may be slowed
+        down by a hair (``duration`` ≥ ``optimum``). Where the exact method fell back to
+        reachability (``solution.info["fallback"]``; rare, at zero-inertia and singular
+        points it does not resolve) this is the discretised optimum, which lies above T_r*
+        by about 0.1%.
         """
         sol = self.trajectory.solution
         return float(sol.info.get("duration_unstretched", sol.duration))

@@ -7,9 +7,11 @@ the coefficients of both sides of every breakpoint.
 How ``auto`` chooses: the exact ``integration`` (bang-bang, every kind of limit, the
 converged optimum to ~1e-8 relative), except where the curve stands still at an end at which
 rest is asked (a timed motion pair from rest, e.g. a delay): there σ̇ is free and unbounded,
-which the integration cannot start from, and ``reachability`` is used. Should the
-integration fail where a discretised method succeeds, ``auto`` falls back to reachability
-(dynamic programming for non-linear constraints), logs a warning and records why in
+which the integration cannot start from, and ``reachability`` is used. Where the integration
+fails, or its motion fails the audit or needs slowing down by more than 1e-5 (it is not
+exact along singular arcs of the torque-limited MVC, which curves that hold one robot still
+produce), ``auto`` also runs reachability (dynamic programming for non-linear constraints)
+and keeps the faster motion that passes the audit, logging a warning and recording why in
 ``solution.info["fallback"]``. The integration's
 and dynamic programming's results are then slowed down by the least factor that meets every
 limit on the audit's dense states (``solution.info["time_stretch"]``, ~1e-7 for the
@@ -200,15 +202,14 @@ def time_scale(
     try:
         trajectory = _timed(system, chosen, gridpoints, x0, x1, scheme, continuous, options)
         failure = (None if method != "auto" or chosen != "integration" or not continuous
-                   or trajectory.audit().passed
-                   else "its motion fails the audit: " + "; ".join(trajectory.audit().failures))
+                   else _inexact(trajectory))
     except (InfeasibleError, ModelError) as exc:
         if method != "auto" or chosen != "integration":
             raise
-        trajectory, failure = None, str(exc)
+        trajectory, failure = None, f"failed ({exc})"
     if failure is not None:
         # the exact method failed where a discretised one may not: never leave a user
-        # without a motion that exists, nor give one that fails its audit (and say so)
+        # without a motion that exists, nor give a slower one than another method finds
         nonlinear = system.limits.has_torque_speed or any(
             np.any(np.asarray(arm.viscous_friction) != 0) for arm in system.arms)
         other = "dynamic_programming" if nonlinear else "reachability"
@@ -218,12 +219,30 @@ def time_scale(
             if trajectory is None:
                 raise
         else:
-            note = f"integration failed ({' '.join(failure.split())[:200]}); used {other}"
-            logger.warning("time scaling along %s: %s", getattr(curve, "label", curve), note)
-            fallback.solution.info["fallback"] = note
-            trajectory = fallback
+            if (trajectory is None or not trajectory.audit().passed
+                    or (fallback.audit().passed and fallback.duration < trajectory.duration)):
+                note = f"integration {' '.join(failure.split())[:200]}; used {other}"
+                logger.warning("time scaling along %s: %s", getattr(curve, "label", curve),
+                               note)
+                fallback.solution.info["fallback"] = note
+                trajectory = fallback
     trajectory.solution.info["method_requested"] = method
     return trajectory
+
+
+#: A slowdown above this after the integration means its stages missed the bang arcs
+#: (singular arcs along the torque MVC, where it is not exact): another method is tried.
+_INEXACT_STRETCH = 1e-5
+
+
+def _inexact(trajectory: Trajectory) -> str | None:
+    """Why an integration result is not the exact optimum, or None when it is."""
+    if not trajectory.audit().passed:
+        return "gave a motion that fails the audit: " + "; ".join(trajectory.audit().failures)
+    stretch = trajectory.solution.info.get("time_stretch", 1.0) - 1.0
+    if stretch > _INEXACT_STRETCH:
+        return f"needed slowing down by {stretch:.3g} to meet the limits"
+    return None
 
 
 def _timed(system, method, gridpoints, x0, x1, scheme, continuous, options) -> Trajectory:
