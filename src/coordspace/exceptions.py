@@ -6,9 +6,11 @@ that the command-line interface can print it as one line.
 
 from __future__ import annotations
 
+import reprlib
 from collections.abc import Sequence
 
 __all__ = [
+    "AuditError",
     "CoordspaceError",
     "CurveCollisionError",
     "CurveError",
@@ -17,10 +19,28 @@ __all__ = [
     "ModelError",
     "NoCoordinationError",
     "PathError",
+    "ResourceLimitError",
     "ScenarioError",
     "SingularityError",
     "UnreachableError",
 ]
+
+
+ECHO_LIMIT = 80
+"""Characters of an offending value that an error message echoes at most."""
+
+_REPR = reprlib.Repr()
+_REPR.maxstring = _REPR.maxother = ECHO_LIMIT
+_REPR.maxlist = _REPR.maxtuple = _REPR.maxdict = _REPR.maxset = 8
+_REPR.maxlevel = 3
+
+
+def short_repr(value: object, limit: int = ECHO_LIMIT) -> str:
+    """``repr(value)`` cut to about ``limit`` characters (a huge value is never rendered)."""
+    text = _REPR.repr(value)
+    if len(text) > limit:
+        text = text[: limit - 1] + "…"
+    return text
 
 
 class CoordspaceError(Exception):
@@ -40,7 +60,7 @@ class ModelError(CoordspaceError, ValueError):
         self.field = field
         self.value = value
         self.expected = expected
-        super().__init__(f"{field}: {expected}, got {value!r}")
+        super().__init__(f"{field}: {expected}, got {short_repr(value)}")
 
 
 class ScenarioError(ModelError):
@@ -94,7 +114,7 @@ class CurveError(CoordspaceError, ValueError):
         self.value = value
         self.expected = expected
         self.column = column
-        text = message if message is not None else f"{expected}, got {value!r}"
+        text = message if message is not None else f"{expected}, got {short_repr(value)}"
         super().__init__(f"{field}: {text}")
 
 
@@ -289,3 +309,40 @@ class AuditError(CoordspaceError):
             f"the motion of method {method!r} fails its audit, so no plan is written: "
             + "; ".join(self.failures)
             + " (another method, e.g. method: integration, or a finer grid may pass)")
+
+
+def _size(n_bytes: float) -> str:
+    for unit, scale in (("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if n_bytes >= scale:
+            return f"{n_bytes / scale:.3g} {unit}"
+    return f"{n_bytes:.0f} B"
+
+
+class ResourceLimitError(CoordspaceError):
+    """A job would exceed a budget (memory, output size, plan duration) and was refused.
+
+    Raised before any of the work is done, from an estimate.
+
+    Attributes:
+        what: What would be too large, e.g. ``the map at resolution 30000``.
+        estimate: The estimate (bytes, or seconds for ``kind == "duration"``).
+        limit: The budget it exceeds (same unit).
+        kind: ``"memory"``, ``"output"`` or ``"duration"``.
+        hint: How to stay within the budget.
+    """
+
+    def __init__(self, what: str, estimate: float, limit: float, kind: str, hint: str = ""):
+        self.what = what
+        self.estimate = float(estimate)
+        self.limit = float(limit)
+        self.kind = kind
+        self.hint = hint
+        if kind == "duration":
+            size = f"lasts {estimate:.6g} s, longer than the limit of {limit:.6g} s"
+        else:
+            noun = "memory" if kind == "memory" else "output"
+            size = f"would need about {_size(estimate)} of {noun}, above the limit of " \
+                   f"{_size(limit)}"
+        tail = f"; {hint}" if hint else ""
+        super().__init__(f"{what} {size}{tail}; to go ahead anyway pass --force "
+                         "(library: budget=Budget(force=True))")
