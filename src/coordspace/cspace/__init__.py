@@ -1,6 +1,13 @@
 """The coordination space: distance map, collision region, certification, the paper's GL1."""
 
-from coordspace.cspace.analysis import CoordinationMap, map_coordination_space
+from coordspace.cspace.analysis import (
+    CoordinationMap,
+    check_map_budget,
+    largest_map_resolution,
+    map_coordination_space,
+    map_memory_estimate,
+    map_output_estimate,
+)
 from coordspace.cspace.certify import (
     COLLIDING,
     FREE,
@@ -34,7 +41,7 @@ from coordspace.cspace.regions import (
     monotone_path,
     require_monotone_path,
 )
-from coordspace.cspace.space import CoordinationSpace, DistanceMap, PointDistance
+from coordspace.cspace.space import ClosestPoint, CoordinationSpace, DistanceMap, PointDistance
 
 __all__ = [
     "COLLIDING",
@@ -43,6 +50,7 @@ __all__ = [
     "AnalyticMethodError",
     "BoundaryCurve",
     "CellCertificate",
+    "ClosestPoint",
     "CollisionComponent",
     "CoordinationMap",
     "CoordinationSpace",
@@ -58,6 +66,7 @@ __all__ = [
     "RegionMask",
     "SubSquare",
     "certify_cells",
+    "check_map_budget",
     "clearance_along",
     "collision_components",
     "compare_methods",
@@ -66,7 +75,10 @@ __all__ = [
     "gl1_region",
     "gl1_sampled_region",
     "largest_feasible_margin",
+    "largest_map_resolution",
     "map_coordination_space",
+    "map_memory_estimate",
+    "map_output_estimate",
     "monotone_path",
     "require_monotone_path",
 ]

@@ -8,6 +8,14 @@ h1 × h2 lies within (h1/2, h2/2) of one of its corners, so
 on the whole cell. A cell is **free** when that bound exceeds d0, **colliding** when one of
 its samples is in collision (d ≤ d0), and **uncertain** otherwise; uncertain cells are split
 in four (a quadtree) until they are decided or smaller than the tolerance.
+
+"Colliding" says that a cell *contains* a collision, not that it lies in the collision region
+everywhere: a curve may still cross it. The same bound from above,
+
+.. math:: d \le \max_{\text{corners}} d + (L_1 h_1 + L_2 h_2)/2,
+
+certifies the cells that lie in the collision region everywhere (``upper_bound ≤ d0``), which
+no collision-free curve can touch: what proves that no curve exists.
 On a monotone curve between two samples, :math:`d \ge (d_k + d_{k+1} - L_1 Δs_1 - L_2 Δs_2)/2`.
 """
 
@@ -48,12 +56,23 @@ class CellCertificate:
             (after refinement; for colliding cells, the smallest sample).
         evaluations: Distance evaluations spent on refinement.
         tolerance: Smallest refined cell size in s.
+        upper_bound: Certified upper bound of d over each cell [m], shape (R1 − 1, R2 − 1)
+            (largest corner plus the Lipschitz slack); None when not computed.
     """
 
     status: np.ndarray
     lower_bound: np.ndarray
     evaluations: int
     tolerance: float
+    upper_bound: np.ndarray | None = None
+
+    def solid(self, safety_margin: float) -> np.ndarray | None:
+        """Cells certified to lie in the collision region d ≤ d0 everywhere, or None.
+
+        Args:
+            safety_margin: d0 [m].
+        """
+        return None if self.upper_bound is None else self.upper_bound <= safety_margin
 
     def count(self, status: int) -> int:
         """Number of cells with ``status``."""
@@ -61,7 +80,15 @@ class CellCertificate:
 
 
 def _corner_min(d: np.ndarray) -> np.ndarray:
-    return np.minimum(np.minimum(d[:-1, :-1], d[1:, :-1]), np.minimum(d[:-1, 1:], d[1:, 1:]))
+    out = np.minimum(d[:-1, :-1], d[1:, :-1])
+    np.minimum(out, d[:-1, 1:], out=out)
+    return np.minimum(out, d[1:, 1:], out=out)
+
+
+def _corner_max(d: np.ndarray) -> np.ndarray:
+    out = np.maximum(d[:-1, :-1], d[1:, :-1])
+    np.maximum(out, d[:-1, 1:], out=out)
+    return np.maximum(out, d[1:, 1:], out=out)
 
 
 def certify_cells(
@@ -83,13 +110,20 @@ def certify_cells(
     d0 = dmap.safety_margin
     l1, l2 = dmap.lipschitz
     h1, h2 = np.diff(dmap.s1), np.diff(dmap.s2)
+    # slack (L1 h1 + L2 h2)/2 added by rows and columns: no array of R × R for it
+    slack1, slack2 = (l1 * h1 / 2)[:, None], (l2 * h2 / 2)[None, :]
     corner_min = _corner_min(dmap.distance)
-    slack = (l1 * h1[:, None] + l2 * h2[None, :]) / 2
-    lower = corner_min - slack
+    upper = _corner_max(dmap.distance)
+    upper += slack1
+    upper += slack2
+    lower = corner_min - slack1
+    lower -= slack2
     status = np.full(corner_min.shape, UNCERTAIN, dtype=np.int8)
     status[lower > d0] = FREE
-    status[corner_min <= d0] = COLLIDING
-    lower = np.where(status == COLLIDING, corner_min, lower)
+    colliding = corner_min <= d0
+    status[colliding] = COLLIDING
+    lower[colliding] = corner_min[colliding]
+    del colliding
 
     # quadtree over the uncertain cells, level by level, vectorised
     idx = np.argwhere(status == UNCERTAIN)
@@ -97,6 +131,7 @@ def certify_cells(
     wx, wy = h1[idx[:, 0]], h2[idx[:, 1]]
     owner = np.arange(len(idx))
     cmin = corner_min[idx[:, 0], idx[:, 1]]
+    del corner_min
     leaf_lower = np.full(len(idx), np.inf)
     decided_colliding = np.zeros(len(idx), bool)
     evaluations = 0
@@ -146,7 +181,7 @@ def certify_cells(
     status[idx[:, 0], idx[:, 1]] = sub
     lower[idx[:, 0], idx[:, 1]] = np.where(np.isfinite(leaf_lower), leaf_lower,
                                            lower[idx[:, 0], idx[:, 1]])
-    return CellCertificate(status, lower, evaluations, float(tolerance))
+    return CellCertificate(status, lower, evaluations, float(tolerance), upper)
 
 
 @dataclass(frozen=True)

@@ -1,9 +1,17 @@
 """Structure of the collision region: components, monotone reachability, deadlock.
 
 A coordination curve must be monotone (both s non-decreasing: neither robot backs up along
-its path). On the certified cells of a map, a monotone curve exists exactly when the goal
-cell can be reached from the start cell by steps of +1 in s1 or in s2 through cells
-certified free; the staircase through their centres then lies in free space everywhere.
+its path). The answer a map gives is one of three:
+
+- **exists**: the goal cell can be reached from the start cell by steps of +1 in s1 or in
+  s2 through cells certified free; the staircase through their centres then lies in free
+  space everywhere.
+- **none**: the start or the goal is in collision, or no such staircase exists even through
+  every cell that is not certified to lie in the collision region everywhere (the "solid"
+  cells of :meth:`~coordspace.cspace.certify.CellCertificate.solid`). A collision-free
+  monotone curve visits a +1-step sequence of closed cells each holding one of its free
+  points, so none of them is solid: no staircase, no curve, at any resolution.
+- **undecided**: neither; the map is too coarse to tell, a finer one may decide.
 """
 
 from __future__ import annotations
@@ -15,10 +23,13 @@ import numpy as np
 from scipy import ndimage
 
 from coordspace.cspace.certify import FREE, CellCertificate
-from coordspace.cspace.space import CoordinationSpace, DistanceMap
+from coordspace.cspace.space import ClosestPoint, CoordinationSpace, DistanceMap, link_pair_text
 from coordspace.exceptions import NoCoordinationError
 
 __all__ = [
+    "EXISTS",
+    "NONE",
+    "UNDECIDED",
     "CollisionComponent",
     "MonotonePath",
     "collision_components",
@@ -26,6 +37,10 @@ __all__ = [
     "monotone_path",
     "require_monotone_path",
 ]
+
+
+#: The three answers of the monotone reachability test (:attr:`MonotonePath.status`).
+EXISTS, NONE, UNDECIDED = "exists", "none", "undecided"
 
 
 @numba.njit(cache=True)
@@ -66,10 +81,11 @@ def _maximin(d: np.ndarray) -> float:  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True)
-def _widest_staircase(lower: np.ndarray):  # pragma: no cover - compiled
+def _widest_staircase(lower: np.ndarray, allowed: np.ndarray):  # pragma: no cover - compiled
     """Cells of a +1-step path from (0, 0) to the last cell maximising the smallest bound.
 
-    Ties go to the predecessor nearer the diagonal, so the witness stays central.
+    Only ``allowed`` cells count (the others as −∞). Ties go to the predecessor nearer the
+    diagonal, so the witness stays central.
     """
     n1, n2 = lower.shape
     best = np.empty((n1, n2))
@@ -80,7 +96,7 @@ def _widest_staircase(lower: np.ndarray):  # pragma: no cover - compiled
                 prev = max(prev, best[i - 1, j])
             if j > 0:
                 prev = max(prev, best[i, j - 1])
-            best[i, j] = min(lower[i, j], prev)
+            best[i, j] = min(lower[i, j], prev) if allowed[i, j] else -np.inf
     cells = [(n1 - 1, n2 - 1)]
     i, j = n1 - 1, n2 - 1
     ratio = n2 / n1
@@ -112,9 +128,12 @@ class CollisionComponent:
         s1_range: (min, max) of s1 over the component's cells.
         s2_range: (min, max) of s2.
         min_distance: Smallest sampled distance in the component [m].
-        link_pairs: (link of robot 1, link of robot 2) pairs closest in the component,
-            most frequent first (0-based).
+        link_pairs: (link of robot 1, link of robot 2) pairs closest in the component's
+            collision samples, most frequent first (0-based).
         edges: Which sides of CS it touches: ``"s1=0"``, ``"s1=1"``, ``"s2=0"``, ``"s2=1"``.
+        deepest: The sample of smallest distance among the component's cell corners and the
+            link pair closest there (its distance is ``min_distance``); None only for
+            components built without it.
     """
 
     label: int
@@ -124,81 +143,170 @@ class CollisionComponent:
     min_distance: float
     link_pairs: tuple[tuple[int, int], ...]
     edges: tuple[str, ...]
+    deepest: ClosestPoint | None = None
 
     def describe(self, names: tuple[str, str]) -> str:
-        """One-line description, e.g. for error messages."""
-        (i, j) = self.link_pairs[0] if self.link_pairs else (0, 0)
+        """One-line description, e.g. for error messages.
+
+        The depth, its place and the link pair named with it come from one sample
+        (:attr:`deepest`); other pairs that collide in the component follow.
+        """
+        if self.deepest is not None:
+            pair = (self.deepest.link1, self.deepest.link2)
+            where = f" at s1 = {self.deepest.s1:.4f}, s2 = {self.deepest.s2:.4f}"
+        else:
+            pair, where = (self.link_pairs[0] if self.link_pairs else (0, 0)), ""
         depth = (f"deepest penetration {-self.min_distance * 1000:.3g} mm"
                  if self.min_distance < 0 else f"closest {self.min_distance * 1000:.3g} mm")
+        others = [p for p in self.link_pairs if p != pair]
+        also = ("; also " + ", ".join(f"link {i + 1} of robot 1 against link {j + 1} of robot 2"
+                                      for i, j in others[:3])
+                + (f" and {len(others) - 3} more pairs" if len(others) > 3 else "")
+                if others else "")
         edges = f", touching {' and '.join(self.edges)}" if self.edges else ""
         return (f"component {self.label} (s1 {self.s1_range[0]:.3f}–{self.s1_range[1]:.3f}, "
-                f"s2 {self.s2_range[0]:.3f}–{self.s2_range[1]:.3f}{edges}; link {i + 1} of "
-                f"robot 1 ({names[0]}) against link {j + 1} of robot 2 ({names[1]}), {depth})")
+                f"s2 {self.s2_range[0]:.3f}–{self.s2_range[1]:.3f}{edges}; {depth}{where}, "
+                f"{link_pair_text(names, *pair, joiner='against')}{also})")
 
 
 def _labels(cert: CellCertificate) -> tuple[np.ndarray, int]:
     return ndimage.label(cert.status != FREE, structure=np.ones((3, 3), dtype=int))
 
 
+def _corner_points(mask: np.ndarray) -> np.ndarray:
+    """Grid points that are corners of the cells of ``mask``, shape of mask + (1, 1)."""
+    out = np.zeros((mask.shape[0] + 1, mask.shape[1] + 1), dtype=bool)
+    for a in (0, 1):
+        for b in (0, 1):
+            out[a:a + mask.shape[0], b:b + mask.shape[1]] |= mask
+    return out
+
+
+def _area(mask: np.ndarray, h1: np.ndarray, h2: np.ndarray, rows: int = 512) -> float:
+    """Sum of h1[i] h2[j] over the cells of ``mask``, a few rows at a time."""
+    return float(sum(h1[k:k + rows] @ (mask[k:k + rows] @ h2)
+                     for k in range(0, mask.shape[0], rows)))
+
+
 def collision_components(dmap: DistanceMap, cert: CellCertificate) -> list[CollisionComponent]:
-    """Connected components (8-connected) of the cells not certified free, largest first."""
+    """Connected components (8-connected) of the cells not certified free, largest first.
+
+    Each component's minimum, its place and the link pair named with it come from one sample
+    (:meth:`DistanceMap.closest` over the component's cell corners).
+    """
     labels, _ = _labels(cert)
-    h = np.outer(np.diff(dmap.s1), np.diff(dmap.s2))
+    h1, h2 = np.diff(dmap.s1), np.diff(dmap.s2)
     out = []
+    n_pairs = dmap.n_links[0] * dmap.n_links[1]
     n2 = dmap.n_links[1]
     for label, sl in enumerate(ndimage.find_objects(labels), start=1):
+        if sl is None:
+            continue
         mask = labels[sl] == label
-        ii, jj = np.nonzero(mask)
-        ii, jj = ii + sl[0].start, jj + sl[1].start
-        # distances at the cells' corners
-        corners = np.concatenate([dmap.distance[ii + a, jj + b] for a in (0, 1) for b in (0, 1)])
-        pairs = np.concatenate([dmap.closest_pair[ii + a, jj + b] for a in (0, 1) for b in (0, 1)])
-        close = pairs[corners <= max(dmap.safety_margin, corners.min())]
-        uniq, counts = np.unique(close, return_counts=True)
+        i0, i1, j0, j1 = sl[0].start, sl[0].stop, sl[1].start, sl[1].stop
+        corners = _corner_points(mask)
+        del mask
+        block = (slice(i0, i1 + 1), slice(j0, j1 + 1))
+        deepest = dmap.closest(block, corners)
+        # the link pairs of the corners in collision (or of the closest corners), by count
+        close = corners & (dmap.distance[block] <= max(dmap.safety_margin, deepest.distance))
+        counts = np.bincount(dmap.closest_pair[block][close], minlength=n_pairs)
+        del close
         order = np.argsort(-counts, kind="stable")
-        link_pairs = tuple((int(p // n2), int(p % n2)) for p in uniq[order])
+        link_pairs = tuple((int(p // n2), int(p % n2)) for p in order if counts[p])
+        area = _area(labels[sl] == label, h1[i0:i1], h2[j0:j1])
+        del corners
         edges = []
-        if ii.min() == 0:
+        if i0 == 0:
             edges.append("s1=0")
-        if ii.max() == labels.shape[0] - 1:
+        if i1 == labels.shape[0]:
             edges.append("s1=1")
-        if jj.min() == 0:
+        if j0 == 0:
             edges.append("s2=0")
-        if jj.max() == labels.shape[1] - 1:
+        if j1 == labels.shape[1]:
             edges.append("s2=1")
         out.append(CollisionComponent(
-            label, float(h[ii, jj].sum()),
-            (float(dmap.s1[ii.min()]), float(dmap.s1[ii.max() + 1])),
-            (float(dmap.s2[jj.min()]), float(dmap.s2[jj.max() + 1])),
-            float(corners.min()), link_pairs, tuple(edges)))
+            label, area, (float(dmap.s1[i0]), float(dmap.s1[i1])),
+            (float(dmap.s2[j0]), float(dmap.s2[j1])),
+            deepest.distance, link_pairs, tuple(edges), deepest))
     out.sort(key=lambda c: -c.area)
     return out
 
 
 @dataclass(frozen=True)
 class MonotonePath:
-    """Result of the monotone reachability test.
+    """Result of the monotone reachability test: exists, none or undecided.
 
     Attributes:
-        exists: Whether a monotone curve through certified-free cells joins (0,0) to (1,1).
+        exists: Whether a monotone curve through certified-free cells joins (0,0) to (1,1)
+            (certified; False also when the map cannot decide, see :attr:`decided`).
         points: The staircase curve through the cells' centres, shape (K, 2) of (s1, s2),
-            from (0, 0) to (1, 1); empty when none exists.
-        reachable: Cells reachable from the start cell, shape (R1 − 1, R2 − 1).
+            from (0, 0) to (1, 1); empty when none is certified.
+        reachable: Cells reachable from the start cell through certified-free cells, shape
+            (R1 − 1, R2 − 1).
+        decided: Whether the map decides the question: True when a curve is certified, and
+            when it is certified that none exists (start or goal in collision, or no
+            staircase even through the cells not certified solid); False when the map is
+            too coarse to tell.
     """
 
     exists: bool
     points: np.ndarray
     reachable: np.ndarray
+    decided: bool = True
+
+    @property
+    def status(self) -> str:
+        """``"exists"``, ``"none"`` (certified) or ``"undecided"`` (at this resolution)."""
+        return EXISTS if self.exists else (NONE if self.decided else UNDECIDED)
+
+    def describe(self, resolution: int | None = None, largest: int | None = None) -> str:
+        """The answer in words, e.g. for a map's summary.
+
+        Args:
+            resolution: Grid points per axis of the map, to suggest a finer one.
+            largest: The largest resolution to suggest (the budget's).
+        """
+        if self.exists:
+            return "exists (certified)"
+        if self.decided:
+            return "none (certified: every monotone curve meets the collision region)"
+        finer = "a finer --resolution"
+        if resolution:
+            finer += f" than {resolution}"
+            suggest = max(4 * resolution, 100)
+            suggest = suggest if largest is None else min(suggest, largest)
+            if suggest > resolution:
+                finer += f", e.g. {suggest}"
+        return ("undecided at this resolution (no monotone curve through cells certified "
+                "free, yet none is ruled out: it may pass through cells that are uncertain "
+                f"or only partly in collision; try {finer})")
+
+
+def _none_certified(dmap: DistanceMap, cert: CellCertificate) -> bool:
+    """Whether the map proves that no monotone collision-free curve exists."""
+    d0 = dmap.safety_margin
+    if dmap.distance[0, 0] <= d0 or dmap.distance[-1, -1] <= d0:
+        return True  # the curve must start and end there
+    solid = cert.solid(d0)
+    if solid is None:
+        return False
+    return not bool(_reach(~solid)[-1, -1])
 
 
 def monotone_path(dmap: DistanceMap, cert: CellCertificate) -> MonotonePath:
-    """Whether (1, 1) is reachable from (0, 0) by a monotone curve through certified-free cells."""
+    """Whether (1, 1) is reachable from (0, 0) by a monotone collision-free curve.
+
+    Three answers (:attr:`MonotonePath.status`): exists (through certified-free cells),
+    none (certified), undecided (at this resolution).
+    """
     free = cert.status == FREE
     reach = _reach(free)
     n1, n2 = free.shape
+    del free
     if not reach[n1 - 1, n2 - 1]:
-        return MonotonePath(False, np.empty((0, 2)), reach)
-    cells = _widest_staircase(np.where(reach, cert.lower_bound, -np.inf))
+        return MonotonePath(False, np.empty((0, 2)), reach, _none_certified(dmap, cert))
+    cells = _widest_staircase(cert.lower_bound, reach)
     c = np.array(cells)
     centres = np.stack(((dmap.s1[c[:, 0]] + dmap.s1[c[:, 0] + 1]) / 2,
                         (dmap.s2[c[:, 1]] + dmap.s2[c[:, 1] + 1]) / 2), axis=1)
@@ -219,9 +327,14 @@ def require_monotone_path(
 ) -> MonotonePath:
     """The monotone path, or :class:`NoCoordinationError` naming what blocks it.
 
+    The error says which of the two it is: its ``decided`` attribute is True when the map
+    proves that no curve exists (deadlock), False when the map is too coarse to certify a
+    curve or to rule one out (``status`` is then ``"undecided"``, else ``"none"``).
+
     Raises:
         EndpointCollisionError: Start or goal violates the margin.
-        NoCoordinationError: No monotone free curve exists (deadlock) at this resolution.
+        NoCoordinationError: No monotone free curve is certified at this resolution:
+            deadlock (``decided``) or undecided.
     """
     space.check_endpoints()
     result = monotone_path(dmap, cert)
@@ -249,6 +362,20 @@ def require_monotone_path(
         advice = ("no monotone curve exists even with zero margin: one robot must leave its "
                   "path (or wait off it) to let the other pass")
     described = "; ".join(c.describe(names) for c in comps) or "the start cell"
-    message = (f"no monotone collision-free coordination curve from (0, 0) to (1, 1) with safety "
-               f"margin {d0 * 1000:.3g} mm: blocked by {described}; {advice}")
-    raise NoCoordinationError(message, tuple(comps), margin)
+    if result.decided:
+        message = (f"no monotone collision-free coordination curve from (0, 0) to (1, 1) with "
+                   f"safety margin {d0 * 1000:.3g} mm: blocked by {described}; {advice}")
+    else:
+        grid = f"{len(dmap.s1)} × {len(dmap.s2)}"
+        message = (f"undecided at this resolution: the {grid} map certifies no monotone "
+                   f"collision-free coordination curve from (0, 0) to (1, 1) with safety margin "
+                   f"{d0 * 1000:.3g} mm, and rules none out (it may pass through cells that are "
+                   f"uncertain or only partly in collision); blocked at this resolution by "
+                   f"{described}; a finer resolution may decide"
+                   + (f" (the sampled map has a monotone curve keeping {margin * 1000:.3g} mm)"
+                      if margin > d0 else ""))
+    error = NoCoordinationError(message, tuple(comps), margin)
+    # three-valued answer, until NoCoordinationError takes them as arguments
+    error.decided = result.decided
+    error.status = result.status
+    raise error

@@ -19,12 +19,58 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from coordspace.budget import DEFAULT_BUDGET, Budget
 from coordspace.exceptions import EndpointCollisionError, ModelError
 from coordspace.geometry.grid import capsule_distance_grid
 from coordspace.geometry.pairs import capsule_distance_pairs
 from coordspace.scenario import Scenario
 
-__all__ = ["CoordinationSpace", "DistanceMap", "PointDistance"]
+__all__ = [
+    "DISTANCE_MAP_BYTES_PER_POINT",
+    "ClosestPoint",
+    "CoordinationSpace",
+    "DistanceMap",
+    "PointDistance",
+    "check_resolution",
+    "link_pair_text",
+]
+
+#: Bytes per grid point held by a :class:`DistanceMap` (float64 distance, int32 pair).
+DISTANCE_MAP_BYTES_PER_POINT = 12
+
+
+def link_pair_text(names: tuple[str, str], link1: int, link2: int, joiner: str = "and") -> str:
+    """``link 1 of robot 1 (left) and link 2 of robot 2 (right)`` for 0-based links."""
+    return (f"link {link1 + 1} of robot 1 ({names[0]}) {joiner} link {link2 + 1} of robot 2 "
+            f"({names[1]})")
+
+
+@dataclass(frozen=True)
+class ClosestPoint:
+    """The grid point of smallest sampled distance among some grid points, and its pair.
+
+    The one source of "which links are closest where" for every line about a map: the
+    distance, the place and the link pair all come from the same grid point.
+
+    Attributes:
+        distance: The smallest sampled distance [m] (negative: penetration depth).
+        s1: s1 there.
+        s2: s2 there.
+        index: Grid indices (i, j) there.
+        link1: Link of robot 1 of the closest pair there (0-based).
+        link2: Link of robot 2 of the closest pair there (0-based).
+    """
+
+    distance: float
+    s1: float
+    s2: float
+    index: tuple[int, int]
+    link1: int
+    link2: int
+
+    def links(self, names: tuple[str, str]) -> str:
+        """The closest pair in words, e.g. ``link 1 of robot 1 (left) and link 2 of …``."""
+        return link_pair_text(names, self.link1, self.link2)
 
 
 @dataclass(frozen=True)
@@ -90,13 +136,44 @@ class DistanceMap:
         p = int(self.closest_pair[i, j])
         return p // self.n_links[1], p % self.n_links[1]
 
+    def closest(
+        self, block: tuple[slice, slice] | None = None, mask: np.ndarray | None = None
+    ) -> ClosestPoint:
+        """The grid point of smallest distance, over the whole grid or some of its points.
 
-def _grid(resolution: int, name: str) -> np.ndarray:
+        Ties go to the point first in row-major order (smallest i, then smallest j),
+        whichever points are asked, so the same point (and the same link pair) is named for
+        the whole map and for any part of it that contains the map's minimum.
+
+        Args:
+            block: Rows and columns (unit-step slices) of the grid points to consider; all
+                when None.
+            mask: Which points of the block to consider, boolean of the block's shape (at
+                least one True); all when None.
+        """
+        block = block or (slice(0, len(self.s1)), slice(0, len(self.s2)))
+        sub = self.distance[block]
+        if mask is not None:
+            sub = np.where(mask, sub, np.inf)
+        a, b = np.unravel_index(int(np.argmin(sub)), sub.shape)  # first minimum
+        a += block[0].indices(len(self.s1))[0]
+        b += block[1].indices(len(self.s2))[0]
+        l1, l2 = self.link_pair(int(a), int(b))
+        return ClosestPoint(float(self.distance[a, b]), float(self.s1[a]), float(self.s2[b]),
+                            (int(a), int(b)), l1, l2)
+
+
+def check_resolution(resolution: int, name: str = "resolution") -> int:
+    """``resolution`` as an int, or :class:`ModelError` unless it is an integer ≥ 2."""
     if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)):
         raise ModelError(name, resolution, "must be an integer ≥ 2")
     if resolution < 2:
         raise ModelError(name, resolution, "must be ≥ 2")
-    return np.linspace(0.0, 1.0, int(resolution))
+    return int(resolution)
+
+
+def _grid(resolution: int, name: str) -> np.ndarray:
+    return np.linspace(0.0, 1.0, check_resolution(resolution, name))
 
 
 class CoordinationSpace:
@@ -144,6 +221,7 @@ class CoordinationSpace:
         resolution: int | tuple[int, int] = 300,
         s1: np.ndarray | None = None,
         s2: np.ndarray | None = None,
+        budget: Budget = DEFAULT_BUDGET,
     ) -> DistanceMap:
         """d(s1, s2) on a grid.
 
@@ -151,8 +229,19 @@ class CoordinationSpace:
             resolution: R or (R1, R2) grid points per axis, from 0 to 1 inclusive.
             s1: Explicit grid for robot 1 (overrides ``resolution``), shape (R1,).
             s2: Explicit grid for robot 2, shape (R2,).
+            budget: Memory budget, checked before the map is allocated.
+
+        Raises:
+            ResourceLimitError: The map would not fit in the budget's memory.
         """
         r1, r2 = (resolution, resolution) if np.isscalar(resolution) else resolution
+        n1 = check_resolution(r1) if s1 is None else len(np.atleast_1d(s1))
+        n2 = check_resolution(r2) if s2 is None else len(np.atleast_1d(s2))
+        per_point = DISTANCE_MAP_BYTES_PER_POINT
+        largest = int(np.sqrt(budget.memory_bytes / per_point))
+        budget.check_memory(f"the distance map of {n1} × {n2} grid points",
+                            float(n1) * float(n2) * per_point,
+                            hint=f"use a resolution of {largest} or less")
         g1 = _grid(r1, "resolution") if s1 is None else np.asarray(s1, dtype=float)
         g2 = _grid(r2, "resolution") if s2 is None else np.asarray(s2, dtype=float)
         d, pair = capsule_distance_grid(self.points(0, g1), self.radii[0],
