@@ -18,7 +18,7 @@ from coordspace.geometry.pairs import capsule_distance_pairs
 from coordspace.geometry.segments import segment_closest_2d
 from coordspace.scenario import Scenario
 from coordspace.viz.movie import WriterUnavailableError, save_animation
-from coordspace.viz.workspace import ROBOT_COLORS, capsule_outline
+from coordspace.viz.workspace import ROBOT_COLORS, capsule_outline, check_glyphs, font_families
 
 __all__ = [
     "MAX_FRAMES",
@@ -137,7 +137,10 @@ class AnimationScene:
     Attributes:
         figure: The matplotlib figure.
         frames: What each frame shows.
-        fps: Frames per second of the playback.
+        fps: Frames per second asked for.
+        frame_interval: How long each frame shows [s]: 1 / fps on screen; while
+            :func:`save_animation` writes a file, the duration that file stores (a GIF's is
+            whole centiseconds), so that the pace readout says what the file plays.
         capsules: Per robot, the capsule polygons of its links with a radius > 0.
         skeletons: Per robot, the line through its joint points.
         traces: Per robot, the end effector's trace so far.
@@ -153,6 +156,7 @@ class AnimationScene:
         self.figure = figure
         self.frames = frames
         self.fps = float(fps)
+        self.frame_interval = 1.0 / self.fps
         self.radii = tuple(np.asarray(arm.radii, dtype=float) for arm in scenario.arms)
         self.safety_margin = float(scenario.safety_margin)
         self.capsules = artists["capsules"]
@@ -201,9 +205,22 @@ class AnimationScene:
 
     @property
     def slowdown(self) -> float:
-        """Playback time per unit of motion time (> 1: slow motion)."""
-        playback = len(self.frames) / self.fps
-        return playback / self.frames.duration if self.frames.duration > 0 else 1.0
+        """Playback time per unit of motion time (> 1: slow motion).
+
+        Each frame shows for :attr:`frame_interval` and the motion advances
+        duration / (F − 1) from one frame to the next.
+        """
+        steps = len(self.frames) - 1
+        if steps < 1 or self.frames.duration <= 0:
+            return 1.0
+        return self.frame_interval * steps / self.frames.duration
+
+    @property
+    def pace(self) -> str:
+        """The pace readout: ``8.6× slower``, ``2.0× faster`` or ``real time``."""
+        speed = self.slowdown
+        return (f"{speed:.1f}× slower" if speed > 1.05 else f"{1 / speed:.1f}× faster"
+                if speed < 0.95 else "real time")
 
     def draw(self, k: int) -> list:
         """Move every artist to frame ``k``; returns the artists changed."""
@@ -225,10 +242,7 @@ class AnimationScene:
         self.clearance_text.set_color(color)
         self.closest_line.set_data(f.closest[k, :, 0], f.closest[k, :, 1])
         self.closest_line.set_color(color)
-        speed = self.slowdown
-        pace = (f"{speed:.1f}× slower" if speed > 1.05 else f"{1 / speed:.1f}× faster"
-                if speed < 0.95 else "real time")
-        self.time_text.set_text(f"t = {f.t[k]:.3f} s of {f.duration:.3f} s ({pace})")
+        self.time_text.set_text(f"t = {f.t[k]:.3f} s of {f.duration:.3f} s ({self.pace})")
         changed += [self.clearance_text, self.closest_line, self.time_text]
         if self.cs_point is not None:
             self.cs_point.set_data([f.s[k, 0]], [f.s[k, 1]])
@@ -254,11 +268,14 @@ def _workspace_axes(ax, scenario: Scenario, frames: AnimationFrames) -> dict:
                                                      color=color, alpha=0.35, lw=0)))
         artists["capsules"].append(polygons)
         (skeleton,) = ax.plot([], [], "-o", color=color, lw=1.4, ms=2.5,
-                              label=f"robot {r + 1} ({task.name})")
+                              label=f"robot {r + 1} ({task.name})")  # parse_math off: as written
         (trace,) = ax.plot([], [], "-", color=color, lw=1.0, alpha=0.9)
         artists["skeletons"].append(skeleton)
         artists["traces"].append(trace)
-    (artists["closest_line"],) = ax.plot([], [], "-", lw=0.8, color="black")
+    ax.plot([], [], ":", color="grey", lw=0.8, label="paths (dotted), bases (■)")
+    ax.plot([], [], "-", color="grey", lw=1.0, label="end effectors' traces")
+    (artists["closest_line"],) = ax.plot([], [], "-", lw=0.8, color="black",
+                                         label="closest points (red: within the margin)")
     artists["clearance_text"] = ax.text(0.02, 0.02, "", transform=ax.transAxes, fontsize=6.5,
                                         va="bottom", ha="left", family="monospace")
     artists["time_text"] = ax.text(0.02, 0.98, "", transform=ax.transAxes, fontsize=6.5,
@@ -274,25 +291,33 @@ def _workspace_axes(ax, scenario: Scenario, frames: AnimationFrames) -> dict:
     ax.set_xlabel("x [m]", fontsize=6)
     ax.set_ylabel("y [m]", fontsize=6)
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper right", fontsize=5, framealpha=0.7)
     return artists
 
 
-def _cspace_axes(ax, distance_map, curves) -> dict:
+def _cspace_axes(ax, distance_map, curves, scenario: Scenario) -> dict:
     from coordspace.viz.cspace import plot_cspace
 
-    plot_cspace(distance_map, ax=ax, curves=curves, show_distance=False)
+    plot_cspace(distance_map, ax=ax, curves=curves, show_distance=False, legend=None)
     ax.set_title(ax.get_title(), fontsize=6.5)
     ax.tick_params(labelsize=5.5)
-    ax.set_xlabel(ax.get_xlabel(), fontsize=6)
-    ax.set_ylabel(ax.get_ylabel(), fontsize=6)
-    legend = ax.get_legend()
-    if legend is not None:
-        for text in legend.get_texts():
-            text.set_fontsize(4.5)
-    (trace,) = ax.plot([], [], "-", color="black", lw=1.0)
-    (point,) = ax.plot([], [], "o", color="black", mec="white", ms=5, zorder=5)
+    for r, (task, set_label) in enumerate(zip(scenario.robots, (ax.set_xlabel, ax.set_ylabel),
+                                              strict=True)):
+        set_label(f"s{r + 1}: path parameter of robot {r + 1} ({task.name})", fontsize=6)
+    (trace,) = ax.plot([], [], "-", color="black", lw=1.0, label="(s1, s2) so far")
+    (point,) = ax.plot([], [], "o", color="black", mec="white", ms=5, zorder=7)
     return {"cs_point": point, "cs_trace": trace}
+
+
+def _figure_legend(fig, axes) -> None:
+    """One legend for every axes, in a row under them: it covers neither the arms nor the map."""
+    handles, labels = [], []
+    for ax in axes:
+        h, lab = ax.get_legend_handles_labels()
+        handles += h
+        labels += lab
+    fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.0),
+               ncol=4 if len(axes) > 1 else 2, fontsize=5.2, markerscale=0.6,
+               handlelength=2.0, columnspacing=1.2, frameon=False)
 
 
 def animate(
@@ -334,7 +359,9 @@ def animate(
     if not (np.isfinite(fps) and fps > 0):
         raise ModelError("fps", fps, "must be > 0 [1/s]")
     frames = animation_frames(scenario, sample, max_frames)
-    with matplotlib.rc_context({"text.parse_math": False}):  # a "$" in a name stays a "$"
+    check_glyphs(scenario.name, *(task.name for task in scenario.robots))
+    with matplotlib.rc_context({"text.parse_math": False,  # a "$" in a name stays a "$"
+                                "font.family": font_families()}):
         return _animation(scenario, frames, distance_map, curves, fps, figsize)
 
 
@@ -353,12 +380,18 @@ def _animation(scenario, frames, distance_map, curves, fps, figsize):
     artists = _workspace_axes(ax_ws, scenario, frames)
     ax_ws.set_title(scenario.name, fontsize=6.5)
     if with_map:
-        artists.update(_cspace_axes(ax_cs, distance_map, curves))
-    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.1, top=0.93, wspace=0.25)
+        artists.update(_cspace_axes(ax_cs, distance_map, curves, scenario))
+    for ax in fig.axes:
+        ax.set_anchor("N")  # equal aspect: spare height goes under the axes, to the legend
+    _figure_legend(fig, fig.axes)
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.2, top=0.93, wspace=0.25)
     scene = AnimationScene(fig, frames, fps, scenario, artists)
     scene.draw(0)
     anim = FuncAnimation(fig, scene.draw, frames=len(frames), interval=1000.0 / fps,
                          blit=False, repeat=True)
+    # matplotlib warns when an animation is collected undrawn ("assign it to a variable ... plt.
+    # show()"): meaningless for a windowless figure, and noise after a refused save_animation
+    anim._draw_was_started = True
     anim.scene = scene
     return anim
 

@@ -1,4 +1,4 @@
-"""Figures of a trajectory pair: torques and joint speeds (paper Fig. 7), path speeds, phase plane.
+"""Figures of a trajectory pair: torques and joint speeds (paper Fig. 7), path speeds, phase planes.
 
 Every function takes ``ax``/``axes`` (None: a new figure) and returns the artists drawn.
 """
@@ -7,9 +7,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from coordspace.viz.workspace import plain_text
+from coordspace.viz.workspace import (
+    ROBOT_COLORS,
+    check_glyphs,
+    name_font,
+    robot_label,
+    with_fonts,
+)
 
-__all__ = ["plot_joint_velocities", "plot_path_speeds", "plot_phase_plane", "plot_torques"]
+__all__ = [
+    "plot_curve_phase_plane",
+    "plot_joint_velocities",
+    "plot_path_speeds",
+    "plot_phase_plane",
+    "plot_torques",
+    "solo_velocity_limits",
+]
 
 
 def _axes(axes, n: int = 2):
@@ -20,7 +33,12 @@ def _axes(axes, n: int = 2):
     return np.atleast_1d(axes)
 
 
+def _names(trajectory) -> None:
+    check_glyphs(*(robot.name for robot in trajectory.robots))
+
+
 def _per_joint(trajectory, axes, quantity: str, lower, upper, unit: str, title: str):
+    _names(trajectory)
     axes = _axes(axes)
     dense = trajectory.dense(4)
     artists = []
@@ -34,7 +52,8 @@ def _per_joint(trajectory, axes, quantity: str, lower, upper, unit: str, title: 
                 if np.isfinite(bound):
                     artists.append(ax.axhline(bound, color=line.get_color(), ls="--", lw=0.8))
         ax.set_ylabel(f"{quantity} [{unit}]")
-        ax.set_title(f"{title}: robot {r + 1} ({plain_text(robot.name)})", fontsize=9)
+        ax.set_title(f"{title}: {robot_label(r, robot.name)} (dashed: limits)", fontsize=9,
+                     **name_font())
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7, loc="upper right")
     axes[-1].set_xlabel("t [s]")
@@ -51,12 +70,14 @@ def _joint_limit(trajectory, attr: str, side: int):
     return get
 
 
+@with_fonts
 def plot_torques(trajectory, axes=None):
     """Joint torques of both robots with their limits (dashed), paper Fig. 7(a)."""
     return _per_joint(trajectory, axes, "tau", _joint_limit(trajectory, "torque_limits", 0),
                       _joint_limit(trajectory, "torque_limits", 1), "N m", "torques")
 
 
+@with_fonts
 def plot_joint_velocities(trajectory, axes=None):
     """Joint velocities of both robots with their limits (dashed), paper Fig. 7(b)."""
     return _per_joint(trajectory, axes, "dq",
@@ -65,10 +86,12 @@ def plot_joint_velocities(trajectory, axes=None):
                       "joint velocities")
 
 
+@with_fonts
 def plot_path_speeds(trajectory, ax=None):
     """End-effector speed along each path L_r ṡ_r [m/s] with its limit (eq. 21–22)."""
     import matplotlib.pyplot as plt
 
+    _names(trajectory)
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 3))
     dense = trajectory.dense(4)
@@ -76,7 +99,7 @@ def plot_path_speeds(trajectory, ax=None):
     artists = []
     for r, robot in enumerate(dense.robots):
         (line,) = ax.plot(dense.t, limits.path_length[r] * robot.ds, lw=1.4,
-                          label=f"robot {r + 1} ({plain_text(robot.name)})")
+                          color=ROBOT_COLORS[r], label=robot_label(r, robot.name))
         artists.append(line)
         if np.isfinite(limits.path_speed[r]):
             artists.append(ax.axhline(limits.path_speed[r], color=line.get_color(), ls="--",
@@ -89,8 +112,90 @@ def plot_path_speeds(trajectory, ax=None):
     return artists
 
 
-def plot_phase_plane(trajectory, ax=None):
-    """The phase plane (σ, σ̇): the motion, the maximum-velocity curve, the controllable set."""
+def solo_velocity_limits(trajectory, n: int = 401) -> tuple[np.ndarray, np.ndarray]:
+    """Each robot's velocity limit alone along its own path: the largest ṡ_r at s_r.
+
+    The maximum-velocity curve of robot r moving alone (the other at rest): above it no
+    acceleration meets robot r's own torque, velocity, acceleration and path-speed limits, so
+    every coordinated motion stays on or below it (robot r's limits involve s_r alone).
+
+    Args:
+        trajectory: A :class:`~coordspace.timing.Trajectory` (its system gives the scenario).
+        n: Samples of s_r.
+
+    Returns:
+        s, shape (n,), from 0 to 1, and ṡ_r,max [1/s], shape (2, n) (inf where nothing bounds
+        it).
+    """
+    from coordspace.planning.solo import SoloCurve
+    from coordspace.timing.phase_plane import build_model, grid_mvc
+    from coordspace.timing.system import CoupledSystem
+
+    s = np.linspace(0.0, 1.0, n)
+    limits = np.empty((2, n))
+    for r in range(2):
+        model, _, _ = build_model(CoupledSystem(trajectory.system.scenario, SoloCurve(r)),
+                                  max(n - 1, 2))
+        limits[r] = np.sqrt(np.maximum(grid_mvc(model, s)[0], 0.0))
+    return s, limits
+
+
+@with_fonts
+def plot_phase_plane(trajectory, ax=None, limits: bool = True):
+    """Each robot's phase plane (s_r, ṡ_r): the motion, and the robot's velocity limit alone.
+
+    One axes for both robots (robot 1 and robot 2 in their colours): the motion, solid, and
+    (``limits``) :func:`solo_velocity_limits`, dashed: a motion touching its dashed curve
+    runs at that robot's own limit there. A robot that waits sits at (0, 0), one that has
+    finished at (1, 0); ṡ_r = 0 at an interior s_r is a stop (a corner of its path).
+    Unlike σ̇ along a curve parameterised by time (constant), this shows how each robot
+    moves whatever the curve's parameter.
+
+    Args:
+        trajectory: A :class:`~coordspace.timing.Trajectory`.
+        ax: Matplotlib axes; a new figure when None.
+        limits: Also draw each robot's velocity limit alone.
+
+    Returns:
+        The list of artists drawn (motion of robot 1, of robot 2, then the limits).
+    """
+    import matplotlib.pyplot as plt
+
+    _names(trajectory)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3.5))
+    dense = trajectory.dense(16)
+    artists = []
+    for r, robot in enumerate(dense.robots):
+        artists += ax.plot(robot.s, robot.ds, color=ROBOT_COLORS[r], lw=1.6,
+                           label=f"{robot_label(r, robot.name)}: motion")
+    top = max(float(np.max(robot.ds)) for robot in dense.robots)
+    if limits:
+        s, cap = solo_velocity_limits(trajectory)
+        for r, robot in enumerate(dense.robots):
+            shown = np.where(np.isfinite(cap[r]), cap[r], np.nan)
+            if np.any(np.isfinite(shown)):
+                artists += ax.plot(s, shown, color=ROBOT_COLORS[r], ls="--", lw=1.0,
+                                   label=f"{robot_label(r, robot.name)}: velocity limit alone")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1.35 * top if top > 0 else 1.0)
+    ax.set_xlabel("s_r: each robot's normalised path parameter")
+    ax.set_ylabel("ṡ_r [1/s]")
+    ax.set_title(f"phase plane of each robot along {trajectory.curve} (method "
+                 f"{trajectory.method}, {trajectory.duration:.4f} s)", fontsize=9)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    return artists
+
+
+@with_fonts
+def plot_curve_phase_plane(trajectory, ax=None):
+    """The time scaling's phase plane (σ, σ̇): the motion, the MVC and the controllable set.
+
+    The maximum-velocity curve and the controllable set where the method computes them.
+    Meaningful for curves parameterised by geometry (s2 = f(s1)); along a curve parameterised
+    by time (the planner's motion curves) σ̇ is constant: see :func:`plot_phase_plane`.
+    """
     import matplotlib.pyplot as plt
 
     if ax is None:
