@@ -31,5 +31,5 @@ print(compare_methods(scenario, resolution=300, repeats=1).table())  # the paper
 
 fig, ax = plt.subplots()
 plot_cspace(cmap.distance_map, ax=ax, curves={"s2 = s1²": lambda x: (x, x**2)})
-fig.savefig(out / "cspace.png", dpi=100)
+fig.savefig(out / "cspace.png", dpi=100, bbox_inches="tight")
 print("wrote", out / "cspace.png")

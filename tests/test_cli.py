@@ -140,9 +140,14 @@ def test_verify_and_animate_a_plan_folder(tmp_path, capsys):
     for row in rows:
         row[k] = repr(float(row[k]) * 1.05)  # tampered: torques of one joint 5% up
     csv.write_text("\n".join([lines[0]] + [",".join(r) for r in rows]) + "\n")
-    assert main(["verify", str(out_dir)]) == 1
+    assert main(["verify", str(out_dir)]) == 1  # the file is no longer the run's
     err = capsys.readouterr().err
-    assert "verification failed" in err and "torque" in err
+    assert err.count("\n") == 1
+    assert "verification failed" in err and "trajectory.csv is not the file of run" in err
+    from coordspace.verify import verify_plan
+
+    report = verify_plan(out_dir, require_manifest=False)  # and its physics fails too
+    assert not report.passed and any("torque" in r for r in report.reasons)
     assert main(["animate", str(out_dir), "-o", str(tmp_path / "a.gif")]) == 0
     assert (tmp_path / "a.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")
     assert main(["verify", str(tmp_path / "nothing-here")]) == 2

@@ -1,14 +1,19 @@
 """Command-line interface: a thin argparse layer over the library.
 
-A user's mistake (bad scenario, unreachable path, ...) prints one line on stderr and exits
-with code 2; anything else escaping is a bug and shows its traceback.
+Exit codes: 0 success; 1 a check failed (``verify``, ``report``); 2 a user's mistake (bad
+scenario, unreachable path, a budget exceeded, ...: one line on stderr); 3 an internal error
+(one line asking for a report; the traceback with ``--debug``); 130 interrupted (Ctrl-C),
+143 terminated (SIGTERM). Output folders are written whole or not at all.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
+import signal
 import sys
-import textwrap
+import traceback
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -16,9 +21,26 @@ from coordspace import __version__
 from coordspace import cli_outputs as outputs
 from coordspace.exceptions import CoordspaceError
 
-__all__ = ["main"]
+__all__ = ["EXIT_CHECK_FAILED", "EXIT_INTERNAL_ERROR", "EXIT_USER_ERROR", "main"]
 
+EXIT_CHECK_FAILED = 1
 EXIT_USER_ERROR = 2
+EXIT_INTERNAL_ERROR = 3
+EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
+_REPORT_IT = "please report it to the coordspace developers with the output of --debug"
+
+def _budget(args: argparse.Namespace):
+    from coordspace.budget import Budget
+
+    extra = {}
+    if getattr(args, "max_duration", None) is not None:
+        extra["max_duration_s"] = args.max_duration
+    return Budget(force=bool(getattr(args, "force", False)), **extra)
+
+
+def _written(folder: Path, files) -> str:
+    return "wrote " + ", ".join(str(folder / Path(f).name) for f in files)
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
@@ -35,19 +57,25 @@ def _cmd_map(args: argparse.Namespace) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
+    from coordspace.cli_outputs import MAP_FIGURE_BYTES
     from coordspace.cspace.analysis import map_coordination_space
     from coordspace.io import load_scenario
+    from coordspace.io.plan_folder import staged_folder
 
     scenario = load_scenario(args.scenario)
+    budget = _budget(args)
     cmap = map_coordination_space(scenario, resolution=args.resolution,
-                                  progress=_ProgressBar("mapping"))
+                                  progress=_ProgressBar("mapping"), budget=budget,
+                                  check_npz=True, extra_bytes_per_cell=MAP_FIGURE_BYTES)
     print("\n".join(outputs.map_report(cmap)))
     gl1 = outputs.gl1_or_none(scenario, args.resolution)
     if gl1 is not None:
         print(f"  GL1 (the paper's analytic method, end links only, d0 = 0): region "
               f"{gl1.area * 100:.2f}% of CS in {gl1.elapsed * 1000:.1f} ms")
-    written = outputs.write_map_outputs(cmap, Path(args.output), {"s2 = s1": lambda x: (x, x)}, gl1)
-    print("wrote " + ", ".join(str(p) for p in written))
+    out = Path(args.output)
+    with staged_folder(out) as folder:
+        written = outputs.write_map_outputs(cmap, folder, {"s2 = s1": lambda x: (x, x)}, gl1)
+    print(_written(out, written))
     return 0
 
 
@@ -74,39 +102,44 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
     matplotlib.use("Agg")
     from coordspace.io import load_scenario
-    from coordspace.timing import CoordinationCurve
+    from coordspace.io.exports import check_export_budget
+    from coordspace.io.plan_folder import staged_folder
+    from coordspace.workflow import plan_scenario, write_plan_files
 
     scenario = load_scenario(args.scenario)
-    c = scenario.coordination
+    text = Path(args.scenario).read_text(encoding="utf-8")
+    budget = _budget(args)
+    outcome = plan_scenario(scenario, method=args.method, gridpoints=args.gridpoints,
+                            budget=budget, progress=_ProgressBar("planning"))
+    if outcome.planned is not None:
+        print(outcome.planned.table())
+    print("\n".join(outputs.plan_report(outcome)))
+    tr = outcome.trajectory
+    check_export_budget(tr.duration, args.rate, tuple(r.q.shape[1] for r in tr.robots), budget)
     out = Path(args.output)
-    if c.curve is None:
-        result, planned = outputs.auto_plan(scenario, args.gridpoints or c.gridpoints,
-                                             _ProgressBar("planning"))
-        comparison = [outputs.write_comparison(out / "comparison.csv", planned)]
-    else:
-        curve = CoordinationCurve.from_expression(c.curve)
-        method = args.method or c.method
-        result = outputs.plan_along(scenario, curve, method, args.gridpoints or c.gridpoints)
-        comparison = []
-    print("\n".join(outputs.plan_report(*result)))
-    from coordspace.io.atomic import write_text
-
-    out.mkdir(parents=True, exist_ok=True)
-    # the plan folder carries its scenario, so that it can be verified on its own
-    write_text(out / "scenario.yaml", Path(args.scenario).read_text(encoding="utf-8"))
-    written = comparison + outputs.write_plan_outputs(*result, out, args.rate)
-    print("wrote " + ", ".join(str(p) for p in written))
+    with staged_folder(out) as folder:
+        written = write_plan_files(outcome, folder, rate=args.rate, scenario_text=text,
+                                   budget=budget)
+    print(_written(out, written))
     return 0
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
+    from coordspace.io.plan_folder import FolderError, check_manifest
     from coordspace.verify import verify_plan
 
-    report = verify_plan(args.directory, progress=_ProgressBar("verifying"))
+    if Path(args.directory).is_dir():
+        try:  # files that are not those of one run fail verification (exit 1)
+            check_manifest(args.directory, required=("scenario.yaml", "trajectory.csv"))
+        except FolderError as exc:
+            print(f"coordspace: verification failed: {_one_line(exc)}", file=sys.stderr)
+            return EXIT_CHECK_FAILED
+    report = verify_plan(args.directory, progress=_ProgressBar("verifying"),
+                         require_manifest=True)
     print("\n".join(report.lines()))
     if not report.passed:
         print(f"coordspace: verification failed: {'; '.join(report.reasons)}", file=sys.stderr)
-        return 1
+        return EXIT_CHECK_FAILED
     return 0
 
 
@@ -115,87 +148,35 @@ def _cmd_animate(args: argparse.Namespace) -> int:
 
     directory = Path(args.directory)
     target = Path(args.output) if args.output else directory / "animation.gif"
-    save_animation(animate_plan_folder(directory, fps=args.fps), target, dpi=args.dpi)
+    save_animation(animate_plan_folder(directory, fps=args.fps), target, dpi=args.dpi,
+                   budget=_budget(args))
     print(f"wrote {target}")
     return 0
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from coordspace.viz.report import build_report
+    from coordspace.reporting import build_report
 
-    path = build_report(args.scenario, Path(args.output), progress=_ProgressBar("report"))
-    print(f"wrote {path}")
+    result = build_report(args.scenario, Path(args.output), budget=_budget(args),
+                          progress=_ProgressBar("report"))
+    print(f"wrote {result.path}")
+    print(f"checks passed {result.checks_passed} of {result.checks_total}")
+    if not result.passed:
+        print("coordspace: report: checks failed: " + "; ".join(result.failures),
+              file=sys.stderr)
+        return EXIT_CHECK_FAILED
     return 0
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    import matplotlib
+    from coordspace.demo import run_demo
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from coordspace.io import demo_scenario_path, load_scenario
-    from coordspace.io.atomic import write_text
-    from coordspace.io.summary import scenario_summary
-    from coordspace.viz import plot_workspace
-
-    out = Path(args.output)
-    source = demo_scenario_path()
-    scenario = load_scenario(source)
-    print("coordspace demo: two SCARA arms on crossing straight paths "
-          "(a reconstruction of Lee & Bien's example)")
-    print(scenario_summary(scenario))
-    out.mkdir(parents=True, exist_ok=True)
-    write_text(out / "scenario.yaml", source.read_text(encoding="utf-8"))
-    fig, ax = plt.subplots(figsize=(6, 6))
-    plot_workspace(scenario, positions=((0.0, 0.0), (1.0, 1.0)), ax=ax)
-    outputs.save_figure(fig, out / "workspace.png")
-    plt.close(fig)
-    print(f"wrote {out / 'scenario.yaml'} and {out / 'workspace.png'}")
-
-    from coordspace.cspace.analysis import map_coordination_space
-    from coordspace.cspace.certify import clearance_along
-
-    cmap = map_coordination_space(scenario, resolution=400)
-    print("\n".join(outputs.map_report(cmap)))
-    curves = {"s2 = s1 (straight)": lambda x: (x, x), "s2 = s1² (the paper's)": lambda x: (x, x**2)}
-    for label, curve in curves.items():
-        c = clearance_along(cmap.space, curve)
-        verdict = ("certified clear" if c.is_clear(scenario.safety_margin)
-                   else "collides" if c.sampled_minimum <= scenario.safety_margin
-                   else "not certified")
-        print(f"  along {label}: minimum distance {c.sampled_minimum * 1000:.2f} mm at "
-              f"s1 = {c.s1:.4f}, s2 = {c.s2:.4f}; certified lower bound "
-              f"{c.lower_bound * 1000:.2f} mm: {verdict}")
-    from coordspace.cspace.gl1_compare import compare_methods
-
-    print("the paper's analytic method GL1 (end links as segments, d0 = 0) against the exact "
-          "end-link intersection region, 400 × 400 cells:")
-    print(textwrap.indent(compare_methods(scenario, resolution=400, repeats=1).table(), "  "))
-    print(f"  the exact map (every link pair, capsule radii, d0 = {scenario.safety_margin:g} m) "
-          f"has {cmap.distance_map.collision_fraction * 100:.2f}% of CS in collision: GL1 sees "
-          "end-link intersections only")
-    written = outputs.write_map_outputs(cmap, out, curves, outputs.gl1_or_none(scenario, 400))
-    print("wrote " + ", ".join(str(p) for p in written))
-
-    from coordspace.timing import CoordinationCurve
-
-    paper = outputs.plan_along(scenario, CoordinationCurve.from_expression("s1**2"), "auto", 1000)
-    print("\n".join(outputs.plan_report(*paper)))
-    print("the planner (coordination: auto) beside the paper's s2 = s1²:")
-    result, planned = outputs.auto_plan(scenario, 1000, _ProgressBar("planning"))
-    print("\n".join(outputs.plan_report(*result)))
-    written = [outputs.write_comparison(out / "comparison.csv", planned)]
-    written += outputs.write_plan_outputs(*result, out, 1000.0)
-    print("wrote " + ", ".join(str(p) for p in written))
-
-    from coordspace.viz.animation import animate_plan_folder, save_animation
-    from coordspace.viz.report import build_report
-
-    save_animation(animate_plan_folder(out), out / "animation.gif")
-    report = build_report(source, out, progress=_ProgressBar("report"))
-    print(f"wrote {out / 'animation.gif'}")
-    print(f"the report is at {report.resolve()}")
+    result = run_demo(Path(args.output), budget=_budget(args),
+                      progress=_ProgressBar("demo"))
+    if not result.passed:
+        print("coordspace: demo: checks failed: " + "; ".join(result.failures),
+              file=sys.stderr)
+        return EXIT_CHECK_FAILED
     return 0
 
 
@@ -219,32 +200,70 @@ def _rate(text: str) -> float:
     return value
 
 
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number > 0 [s], got {text[:80]!r}") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be a number > 0 [s], got {text[:80]}")
+    return value
+
+
+def _force(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                        help="show the traceback of an internal error")
+    parser.add_argument("--force", action="store_true",
+                        help="go ahead above the memory (2 GB), output (200 MB) and duration "
+                             "(600 s) budgets")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line usage errors (exit 2)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USER_ERROR, f"{self.prog}: error: {_one_line(message)} (see "
+                                   f"{self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``coordspace``."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="coordspace",
         description="Collision-free, minimum-time coordination of two robot arms.",
+        epilog="exit codes: 0 ok, 1 a check failed, 2 a user error, 3 an internal error, "
+               "130 interrupted",
     )
     parser.add_argument("--version", action="version", version=f"coordspace {__version__}")
+    parser.add_argument("--debug", action="store_true",
+                        help="show the traceback of an internal error")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     check = sub.add_parser("check", help="validate a scenario file and summarise each robot")
     check.add_argument("scenario", help="scenario file (YAML)")
+    check.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                       help="show the traceback of an internal error")
     check.set_defaults(func=_cmd_check)
     cmap = sub.add_parser("map", help="map the coordination space of a scenario")
     cmap.add_argument("scenario", help="scenario file (YAML)")
-    cmap.add_argument("-o", "--output", default="coordspace-map", help="output folder")
+    cmap.add_argument("-o", "--output", default="coordspace-map",
+                      help="output folder (default: ./coordspace-map/)")
     cmap.add_argument("--resolution", type=_resolution, default=400,
                       help="grid points per axis (default 400)")
+    _force(cmap)
     cmap.set_defaults(func=_cmd_map)
     plan = sub.add_parser("plan", help="minimum-time trajectory along the scenario's curve")
     plan.add_argument("scenario", help="scenario file (YAML)")
-    plan.add_argument("-o", "--output", default="coordspace-plan", help="output folder")
+    plan.add_argument("-o", "--output", default="coordspace-plan",
+                      help="output folder (default: ./coordspace-plan/)")
     plan.add_argument("--method", choices=("auto", "reachability", "integration",
                                            "dynamic_programming"),
                       help="time-scaling method (default: the scenario's, else auto)")
     plan.add_argument("--gridpoints", type=_resolution, help="knots of the σ grid")
     plan.add_argument("--rate", type=_rate, default=1000.0,
                       help="export sample rate [Hz] (default 1000)")
+    plan.add_argument("--max-duration", type=_seconds, default=None,
+                      help="refuse plans longer than this [s] (default 600)")
+    _force(plan)
     plan.set_defaults(func=_cmd_plan)
     anim = sub.add_parser("animate", help="animate a plan folder (scenario.yaml + trajectory.csv)")
     anim.add_argument("directory", help="plan folder written by 'coordspace plan'")
@@ -252,37 +271,127 @@ def build_parser() -> argparse.ArgumentParser:
                       help="output file, .gif or .mp4 (default: DIR/animation.gif)")
     anim.add_argument("--fps", type=_rate, default=30.0, help="frames per second (default 30)")
     anim.add_argument("--dpi", type=_rate, default=80.0, help="resolution (default 80)")
+    _force(anim)
     anim.set_defaults(func=_cmd_animate)
     report = sub.add_parser("report", help="one self-contained HTML report of a scenario")
     report.add_argument("scenario", help="scenario file (YAML)")
-    report.add_argument("-o", "--output", default="coordspace-report", help="output folder")
+    report.add_argument("-o", "--output", default="coordspace-report",
+                        help="output folder (default: ./coordspace-report/)")
+    report.add_argument("--max-duration", type=_seconds, default=None,
+                        help="refuse plans longer than this [s] (default 600)")
+    _force(report)
     report.set_defaults(func=_cmd_report)
     verify = sub.add_parser("verify", help="re-check an exported plan against its scenario")
     verify.add_argument("directory", help="a plan folder written by 'coordspace plan'")
+    verify.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                        help="show the traceback of an internal error")
     verify.set_defaults(func=_cmd_verify)
     demo = sub.add_parser("demo", help="run the embedded two-SCARA demo")
     demo.add_argument("-o", "--output", default="coordspace-demo",
                       help="output folder (default: ./coordspace-demo/)")
+    _force(demo)
     demo.set_defaults(func=_cmd_demo)
     return parser
 
 
+class _QuietStdout:
+    """stdout that goes quiet when its reader has gone (``coordspace plan … | head -1``).
+
+    The work goes on and its files are written; what would have been printed is dropped.
+    """
+
+    def __init__(self, stream):
+        self._stream = stream
+        self.broken = False
+
+    def write(self, text: str) -> int:
+        if not self.broken:
+            try:
+                return self._stream.write(text)
+            except BrokenPipeError:
+                self._silence()
+        return len(text)
+
+    def flush(self) -> None:
+        if not self.broken:
+            try:
+                self._stream.flush()
+            except BrokenPipeError:
+                self._silence()
+
+    def _silence(self) -> None:
+        self.broken = True
+        with contextlib.suppress(OSError, ValueError):
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, self._stream.fileno())
+            os.close(devnull)
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
+class _Terminated(BaseException):
+    """SIGTERM arrived: unwinds like KeyboardInterrupt, so that temporaries are removed."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated
+
+
+def _one_line(exc: BaseException, limit: int = 2000) -> str:
+    text = " ".join(str(exc).split())
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit code."""
+    """Run the command line; returns the exit code (see the module's notes)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    stdout = sys.stdout
+    quiet = _QuietStdout(stdout)
+    sys.stdout = quiet
+    previous = None
+    with contextlib.suppress(ValueError):  # only the main thread may set signal handlers
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         return args.func(args)
     except CoordspaceError as exc:
-        message = " ".join(str(exc).split())
-        print(f"coordspace: error: {message}", file=sys.stderr)
+        print(f"coordspace: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_USER_ERROR
+    except BrokenPipeError:
+        return 0 if quiet.broken else _internal(args, BrokenPipeError("broken pipe"))
     except OSError as exc:
-        print(f"coordspace: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "),
-              file=sys.stderr)
+        where = f": {exc.filename}" if exc.filename else ""
+        print(f"coordspace: error: {exc.strerror or _one_line(exc)}{where}", file=sys.stderr)
         return EXIT_USER_ERROR
+    except KeyboardInterrupt:
+        print("coordspace: interrupted; nothing half-written was left behind", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except _Terminated:
+        print("coordspace: terminated; nothing half-written was left behind", file=sys.stderr)
+        return EXIT_TERMINATED
+    except MemoryError:
+        print("coordspace: error: out of memory; lower --resolution or --rate (the budget's "
+              f"estimate missed this job: {_REPORT_IT})", file=sys.stderr)
+        return EXIT_INTERNAL_ERROR
+    except Exception as exc:
+        return _internal(args, exc)
+    finally:
+        with contextlib.suppress(Exception):
+            quiet.flush()
+        sys.stdout = stdout
+        if previous is not None:
+            with contextlib.suppress(ValueError):
+                signal.signal(signal.SIGTERM, previous)
+
+
+def _internal(args: argparse.Namespace, exc: BaseException) -> int:
+    if getattr(args, "debug", False):
+        traceback.print_exception(exc, file=sys.stderr)
+    print(f"coordspace: internal error: {type(exc).__name__}: {_one_line(exc, 200)}; "
+          f"{_REPORT_IT}", file=sys.stderr)
+    return EXIT_INTERNAL_ERROR
 
 
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())
-

@@ -7,31 +7,31 @@ thin argparse layer.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
 
 __all__ = [
-    "auto_plan",
+    "MAP_FIGURE_BYTES",
     "gl1_or_none",
     "map_report",
     "plan_along",
     "plan_report",
     "save_figure",
-    "write_comparison",
     "write_map_outputs",
     "write_plan_outputs",
 ]
 
 
+MAP_FIGURE_BYTES = 160
+"""Working memory of the map's figures and map.npz per grid point [bytes] (measured ~150)."""
+
+
 def save_figure(fig, target: Path) -> Path:
     """Save a matplotlib figure to ``target``, whole or not at all."""
-    from coordspace.io.atomic import atomic_path
+    from coordspace.io.atomic import save_figure as save
 
-    with atomic_path(target) as tmp:
-        fig.savefig(tmp, dpi=130, bbox_inches="tight")
-    return target
+    return save(fig, target)
 
 
 def map_report(cmap) -> list[str]:
@@ -52,7 +52,10 @@ def gl1_or_none(scenario, resolution: int):
 
 
 def write_map_outputs(cmap, out: Path, curves: dict, gl1=None) -> list[Path]:
-    """cspace.png, dr_space.png, map.npz (and boundary.png with GL1) into ``out``."""
+    """cspace.png, dr_space.png, map.npz (and boundary.png with GL1) into ``out``.
+
+    The map's budget (memory and the size of map.npz) was checked before it was computed.
+    """
     import matplotlib.pyplot as plt
 
     from coordspace.io.atomic import atomic_path
@@ -64,7 +67,7 @@ def write_map_outputs(cmap, out: Path, curves: dict, gl1=None) -> list[Path]:
     if cmap.monotone.exists:
         curves = {**curves, "certified free, widest clearance": cmap.monotone.points}
     fig, ax = plt.subplots(figsize=(6, 5.5))
-    plot_cspace(dmap, ax=ax, curves=curves, certificate=cert)
+    plot_cspace(dmap, ax=ax, curves=curves, certificate=cert, names=cmap.space.names)
     title, labels = ax.get_title(), (ax.get_xlabel(), ax.get_ylabel())
     if gl1 is not None:
         plot_gl1_boundaries(gl1, ax=ax, show_region=False, active_only=True, legend=False)
@@ -75,7 +78,9 @@ def write_map_outputs(cmap, out: Path, curves: dict, gl1=None) -> list[Path]:
     written = [save_figure(fig, out / "cspace.png")]
     plt.close(fig)
     if gl1 is not None and gl1.boundary_curves:
-        curve = next((c for c in gl1.boundary_curves if c.kind == "v=1"), gl1.boundary_curves[0])
+        # a boundary that bounds something: one with points inside its sub-square
+        curve = next((c for c in gl1.boundary_curves if np.isfinite(c.points()).any()),
+                     gl1.boundary_curves[0])
         fig, ax = plt.subplots(figsize=(5.5, 4.5))
         plot_boundary_curve(curve, ax=ax)
         written.append(save_figure(fig, out / "boundary.png"))
@@ -95,29 +100,24 @@ def write_map_outputs(cmap, out: Path, curves: dict, gl1=None) -> list[Path]:
 
 
 def plan_along(scenario, curve, method: str, gridpoints: int):
-    """Certify the curve, time-scale along it, audit: trajectory, audit, saturation, clearance."""
-    from coordspace.cspace import CoordinationSpace, clearance_along
-    from coordspace.exceptions import AuditError, CurveCollisionError
-    from coordspace.timing import time_scale
+    """Deprecated: :func:`coordspace.workflow.plan_along`, as a 4-tuple."""
+    from coordspace.workflow import plan_along
 
-    space = CoordinationSpace(scenario)
-    space.check_endpoints()
-    clearance = clearance_along(space, curve)
-    if not clearance.is_clear(scenario.safety_margin):
-        raise CurveCollisionError(curve.label, clearance.sampled_minimum, clearance.lower_bound,
-                                  clearance.s1, clearance.s2,
-                                  (clearance.link1, clearance.link2), scenario.safety_margin)
-    c = scenario.coordination
-    trajectory = time_scale(scenario, curve, method=method, gridpoints=gridpoints,
-                            start_speed=c.start_speed, end_speed=c.end_speed)
-    audit = trajectory.audit()
-    if not audit.passed:  # a motion that fails its own audit is never exported
-        raise AuditError(trajectory.method, audit.failures)
-    return trajectory, audit, trajectory.saturation(), clearance
+    o = plan_along(scenario, curve, method, gridpoints)
+    return o.trajectory, o.audit, o.saturation, o.clearance
 
 
-def plan_report(trajectory, audit, saturation, clearance) -> list[str]:
-    """Lines describing a planned trajectory, its clearance, audit and saturation."""
+def plan_report(outcome, *rest) -> list[str]:
+    """Lines describing a planned trajectory, its clearance, audit and saturation.
+
+    ``outcome`` is a :class:`~coordspace.workflow.PlanOutcome` (or, deprecated, the
+    trajectory followed by its audit, saturation and clearance).
+    """
+    if rest:
+        trajectory, (audit, saturation, clearance) = outcome, rest
+    else:
+        trajectory, audit = outcome.trajectory, outcome.audit
+        saturation, clearance = outcome.saturation, outcome.clearance
     return [
         f"plan along {trajectory.curve}: duration {trajectory.duration:.6f} s "
         f"(method {trajectory.method}, {len(trajectory.t)} knots)",
@@ -132,61 +132,8 @@ def plan_report(trajectory, audit, saturation, clearance) -> list[str]:
 
 
 def write_plan_outputs(trajectory, audit, saturation, clearance, out: Path, rate: float):
-    """The exports (CSV, JSON, summary) and the profile figures of a plan into ``out``."""
-    import matplotlib.pyplot as plt
+    """Deprecated: :func:`coordspace.workflow.write_plan_files` (no scenario, no manifest)."""
+    from coordspace.workflow import PlanOutcome, write_plan_files
 
-    from coordspace.io.exports import summary, write_csv, write_json, write_summary
-    from coordspace.viz.timing import (
-        plot_joint_velocities,
-        plot_path_speeds,
-        plot_phase_plane,
-        plot_torques,
-    )
-
-    out.mkdir(parents=True, exist_ok=True)
-    sampled = trajectory.sample(rate)
-    written = [write_csv(out / "trajectory.csv", sampled),
-               write_json(out / "trajectory.json", sampled),
-               write_summary(out / "summary.json",
-                             summary(trajectory, audit, saturation, clearance, rate_hz=rate))]
-    for name, plot, kwargs in (("torques.png", plot_torques, {"nrows": 2}),
-                               ("joint_velocities.png", plot_joint_velocities, {"nrows": 2}),
-                               ("path_speeds.png", plot_path_speeds, {}),
-                               ("phase_plane.png", plot_phase_plane, {})):
-        fig, axes = plt.subplots(figsize=(7, 5.5 if kwargs else 3.5), sharex=True, **kwargs)
-        plot(trajectory, axes)
-        written.append(save_figure(fig, out / name))
-        plt.close(fig)
-    return written
-
-
-def auto_plan(scenario, gridpoints: int, progress=None):
-    """The planner's best coordination, as (trajectory, audit, saturation, clearance), and all."""
-    from coordspace.cspace import clearance_along
-    from coordspace.planning import plan
-
-    planned = plan(scenario, gridpoints=gridpoints, progress=progress)
-    print(planned.table())
-    best = planned.best
-    clearance = clearance_along(planned.coordination_map.space, best.curve)
-    tr = best.trajectory
-    return (tr, tr.audit(), tr.saturation(), clearance), planned
-
-
-def write_comparison(path: Path, planned) -> Path:
-    """``comparison.csv``: the planner and every baseline, one row each."""
-    import csv
-    import io
-
-    from coordspace.io.atomic import write_text
-
-    buf = io.StringIO()
-    fields = ["method", "makespan_s", "gap_to_lower_bound", "min_clearance_m",
-              "planning_time_s", "note"]
-    writer = csv.DictWriter(buf, fieldnames=fields, lineterminator="\n")
-    writer.writeheader()
-    for row in planned.rows:
-        writer.writerow({k: ("" if isinstance(v, float) and not math.isfinite(v) else v)
-                         for k, v in row.items()})
-    path.parent.mkdir(parents=True, exist_ok=True)
-    return write_text(path, buf.getvalue())
+    outcome = PlanOutcome(None, trajectory, audit, saturation, clearance)
+    return write_plan_files(outcome, out, rate=rate)

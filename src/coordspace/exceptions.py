@@ -256,11 +256,17 @@ class NoCoordinationError(CoordspaceError):
         components: Descriptions of the blocking collision components.
         largest_feasible_margin: The largest safety margin [m] for which a monotone free
             curve exists at the map's resolution (negative: none exists even at zero margin).
+        decided: True when the map proves that no such curve exists (a deadlock); False
+            when it is too coarse to decide (a finer resolution may find one).
+        status: ``"none"`` (decided) or ``"undecided"``.
     """
 
-    def __init__(self, message: str, components: tuple = (), largest_feasible_margin=None):
+    def __init__(self, message: str, components: tuple = (), largest_feasible_margin=None,
+                 decided: bool = True):
         self.components = components
         self.largest_feasible_margin = largest_feasible_margin
+        self.decided = bool(decided)
+        self.status = "none" if self.decided else "undecided"
         super().__init__(message)
 
 

@@ -16,9 +16,11 @@ import yaml
 from coordspace.cspace import map_coordination_space
 from coordspace.exceptions import ModelError
 from coordspace.io import demo_scenario_path, load_scenario, scenario_from_dict
+from coordspace.io.plan_folder import MANIFEST_NAME
+from coordspace.reporting import build_report
 from coordspace.timing import CoordinationCurve, time_scale
 from coordspace.viz import report_sections
-from coordspace.viz.report import REPORT_NAME, build_report, render_report, write_report
+from coordspace.viz.report import REPORT_NAME, render_report, write_report
 
 SECTIONS = ("overview", "scenario", "animation", "cspace", "comparison", "trajectory",
             "verification")
@@ -29,14 +31,24 @@ needs_chromium = pytest.mark.skipif(
     CHROMIUM is None, reason="chromium is not installed (Debian: apt-get install chromium)")
 
 
+def auto_demo(folder: Path) -> Path:
+    """The demo scenario with coordination: auto (the planner chooses the curve)."""
+    data = yaml.safe_load(demo_scenario_path().read_text())
+    data["coordination"].pop("curve")
+    path = folder / "auto.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
-    """build_report on the demo, with its progress calls."""
-    out = tmp_path_factory.mktemp("report")
+    """build_report on the demo with coordination: auto, with its progress calls."""
+    out = tmp_path_factory.mktemp("report") / "out"
     calls = []
-    path = build_report(demo_scenario_path(), out, progress=lambda f, s: calls.append((f, s)),
-                        resolution=200)
-    return path, calls
+    result = build_report(auto_demo(out.parent), out,
+                          progress=lambda f, s: calls.append((f, s)), resolution=200)
+    assert result.passed and result.checks_passed == result.checks_total == 3
+    return result.path, calls
 
 
 def _images(text: str) -> list[tuple[str, bytes]]:
@@ -53,7 +65,8 @@ def _images(text: str) -> list[tuple[str, bytes]]:
 def test_one_self_contained_file_with_every_section(built):
     path, calls = built
     assert path.name == REPORT_NAME
-    assert [p.name for p in path.parent.iterdir()] == [REPORT_NAME]  # nothing else, no temp
+    # nothing else, no temporary: the report and the manifest of its run
+    assert sorted(p.name for p in path.parent.iterdir()) == [MANIFEST_NAME, REPORT_NAME]
     text = path.read_text(encoding="utf-8")
     for anchor in SECTIONS:
         assert f'<section id="{anchor}">' in text

@@ -374,8 +374,4 @@ def require_monotone_path(
                    f"{described}; a finer resolution may decide"
                    + (f" (the sampled map has a monotone curve keeping {margin * 1000:.3g} mm)"
                       if margin > d0 else ""))
-    error = NoCoordinationError(message, tuple(comps), margin)
-    # three-valued answer, until NoCoordinationError takes them as arguments
-    error.decided = result.decided
-    error.status = result.status
-    raise error
+    raise NoCoordinationError(message, tuple(comps), margin, decided=result.decided)

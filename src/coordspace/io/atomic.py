@@ -8,7 +8,7 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["atomic_path", "write_text"]
+__all__ = ["atomic_path", "save_figure", "write_text"]
 
 
 @contextlib.contextmanager
@@ -41,4 +41,11 @@ def write_text(target: str | Path, text: str) -> Path:
     """Write ``text`` (UTF-8) to ``target`` atomically; return the path."""
     with atomic_path(target) as tmp:
         tmp.write_text(text, encoding="utf-8")
+    return Path(target)
+
+
+def save_figure(fig, target: str | Path, dpi: float = 130) -> Path:
+    """Save a matplotlib figure to ``target`` (format from the suffix), whole or not at all."""
+    with atomic_path(target) as tmp:
+        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
     return Path(target)

@@ -8,13 +8,69 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from coordspace.io.atomic import atomic_path, write_text
 
-__all__ = ["csv_header", "summary", "write_csv", "write_json", "write_summary"]
+__all__ = [
+    "ExportEstimate",
+    "check_export_budget",
+    "csv_header",
+    "export_estimate",
+    "summary",
+    "write_csv",
+    "write_json",
+    "write_summary",
+]
+
+# bytes per sample, measured on the demo (2 + 2 joints) and rounded up: a CSV value takes at
+# most 24 characters ("%.17g" and a comma), a JSON point ~200 bytes of keys and time plus
+# ~25 per value; Python objects while the JSON is built ~100 bytes per value
+_CSV_PER_VALUE = 24
+_JSON_PER_POINT = 220
+_JSON_PER_VALUE = 27
+_MEMORY_PER_VALUE = 160
+
+
+@dataclass(frozen=True)
+class ExportEstimate:
+    """The size of the exports of a plan, estimated before sampling it.
+
+    Attributes:
+        samples: Rows of the CSV (instants).
+        output_bytes: trajectory.csv and trajectory.json together [bytes] (an upper estimate).
+        memory_bytes: Peak working memory of sampling and writing [bytes].
+    """
+
+    samples: int
+    output_bytes: float
+    memory_bytes: float
+
+
+def export_estimate(duration: float, rate_hz: float, n_joints: tuple[int, int]) -> ExportEstimate:
+    """Estimate the exports of a plan of ``duration`` [s] sampled at ``rate_hz`` [Hz]."""
+    samples = math.floor(duration * rate_hz) + 2
+    values = 3 + 4 * sum(n_joints)
+    csv_bytes = samples * values * _CSV_PER_VALUE
+    json_bytes = samples * sum(_JSON_PER_POINT + 4 * n * _JSON_PER_VALUE for n in n_joints)
+    return ExportEstimate(samples, float(csv_bytes + json_bytes),
+                          float(samples * values * _MEMORY_PER_VALUE))
+
+
+def check_export_budget(duration: float, rate_hz: float, n_joints: tuple[int, int],
+                        budget) -> ExportEstimate:
+    """Refuse (ResourceLimitError) exports that would exceed ``budget``; return the estimate."""
+    estimate = export_estimate(duration, rate_hz, n_joints)
+    what = (f"the export of the {duration:.6g} s plan at {rate_hz:.6g} Hz "
+            f"({estimate.samples} samples)")
+    fits = max(1.0, rate_hz * budget.output_bytes / max(estimate.output_bytes, 1.0))
+    hint = f"lower --rate (about {fits:.3g} Hz fits)"
+    budget.check_memory(what, estimate.memory_bytes, hint)
+    budget.check_output(what, estimate.output_bytes, hint)
+    return estimate
 
 
 def csv_header(n_joints: tuple[int, int]) -> list[str]:

@@ -13,6 +13,7 @@ one never loses to a baseline it computed.
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from collections.abc import Callable
@@ -20,14 +21,22 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from coordspace.cspace import clearance_along, map_coordination_space, require_monotone_path
-from coordspace.exceptions import CoordspaceError
+from coordspace.budget import DEFAULT_BUDGET, Budget
+from coordspace.cspace import (
+    clearance_along,
+    largest_map_resolution,
+    map_coordination_space,
+    require_monotone_path,
+)
+from coordspace.exceptions import CoordspaceError, NoCoordinationError
 from coordspace.planning.baselines import diagram_path, least_delay, smooth_monotone
 from coordspace.planning.motion import MotionCurve, exact_trajectory
 from coordspace.planning.refine import refine_curve
 from coordspace.planning.solo import solo_motions
 from coordspace.scenario import Scenario
 from coordspace.timing import CoordinationCurve, Trajectory, time_scale
+
+logger = logging.getLogger(__name__)
 
 __all__ = ["PlanCandidate", "PlanResult", "plan"]
 
@@ -134,12 +143,33 @@ def _timed_exactly(scenario: Scenario, curve, gridpoints: int) -> Trajectory | N
     return exact if exact.audit().passed else None
 
 
+def _decided_map(scenario: Scenario, resolution: int, budget: Budget):
+    """The map at ``resolution``, or a finer one where it cannot decide.
+
+    A map too coarse to decide whether a monotone collision-free curve exists would make a
+    deadlock a guess: the resolution is raised ×4 (within the budget, at most 1200) until
+    the map decides.
+    """
+    while True:
+        cmap = map_coordination_space(scenario, resolution=resolution, budget=budget)
+        try:
+            require_monotone_path(cmap.space, cmap.distance_map, cmap.certificate)
+            return cmap
+        except NoCoordinationError as exc:
+            finer = min(4 * resolution, largest_map_resolution(budget), 1200)
+            if exc.decided or finer <= resolution:
+                raise
+            logger.info("the %d-point map cannot decide; trying %d", resolution, finer)
+            resolution = finer
+
+
 def plan(
     scenario: Scenario,
     resolution: int = 150,
     gridpoints: int = 1000,
     refine_evaluations: int = 30,
     progress: Callable[[float, str], None] | None = None,
+    budget: Budget = DEFAULT_BUDGET,
 ) -> PlanResult:
     """The minimum-makespan certified collision-free coordination of the scenario's robots.
 
@@ -149,6 +179,8 @@ def plan(
         gridpoints: Knots of the final time scalings.
         refine_evaluations: Budget of fast time scalings per refined curve.
         progress: Called with (fraction done, message).
+        budget: Limits of the map's memory (a finer map is tried, within it, where the map
+            at ``resolution`` cannot decide whether a collision-free curve exists).
 
     Raises:
         EndpointCollisionError: Start or goal in collision.
@@ -157,9 +189,8 @@ def plan(
     report = progress or (lambda fraction, message: None)
     t_start = time.perf_counter()
     report(0.0, "mapping the coordination space")
-    cmap = map_coordination_space(scenario, resolution=resolution)
+    cmap = _decided_map(scenario, resolution, budget)
     space = cmap.space
-    require_monotone_path(space, cmap.distance_map, cmap.certificate)
     d0 = space.safety_margin
     report(0.15, "solo optima")
     solos = solo_motions(scenario, gridpoints)

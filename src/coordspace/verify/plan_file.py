@@ -17,6 +17,7 @@ import numpy as np
 
 from coordspace.exceptions import CoordspaceError
 from coordspace.io.exports import csv_header
+from coordspace.io.plan_folder import check_manifest
 from coordspace.io.scenario_file import load_scenario
 from coordspace.scenario import Scenario
 
@@ -214,17 +215,26 @@ def _rate(directory: Path, t: np.ndarray) -> float:
     return float(rate)
 
 
-def load_plan(directory: str | Path) -> PlannedMotion:
+def load_plan(directory: str | Path, require_manifest: bool = False) -> PlannedMotion:
     """Read a plan folder: ``scenario.yaml``, ``trajectory.csv`` and (optional) ``summary.json``.
+
+    Args:
+        directory: The plan folder.
+        require_manifest: Require its ``manifest.json`` and check that ``scenario.yaml`` and
+            ``trajectory.csv`` are the files of the one run it describes
+            (:func:`coordspace.io.plan_folder.check_manifest`).
 
     Raises:
         PlanFileError: The folder or a file is missing or malformed.
+        FolderError: ``require_manifest`` and the folder is not the output of one run.
         ScenarioError: ``scenario.yaml`` is invalid.
     """
     directory = Path(directory)
     if not directory.is_dir():
         raise PlanFileError(directory, "no such plan folder (write one with 'coordspace plan "
                                        "SCENARIO -o DIR')")
+    if require_manifest:
+        check_manifest(directory, required=("scenario.yaml", "trajectory.csv"))
     scenario_file = directory / "scenario.yaml"
     if not scenario_file.is_file():
         raise PlanFileError(scenario_file, "no such file (a plan folder carries a copy of its "

@@ -196,6 +196,7 @@ def verify_plan(
     method: str = "DOP853",
     rtol: float = 1e-10,
     atol: float = 1e-12,
+    require_manifest: bool = False,
 ) -> VerificationReport:
     """Re-check the plan in ``directory`` against its scenario.
 
@@ -214,12 +215,15 @@ def verify_plan(
         method: solve_ivp method of the simulation.
         rtol: Relative tolerance of the simulation.
         atol: Absolute tolerance of the simulation.
+        require_manifest: Refuse a folder whose ``manifest.json`` is missing or does not
+            match its files (not the output of one run); False for a folder made by hand.
 
     Returns:
         The report; ``report.passed`` tells whether the plan holds, ``report.reasons`` why not.
 
     Raises:
         PlanFileError: The folder, its CSV or summary is missing or malformed.
+        FolderError: ``require_manifest`` and the folder is not the output of one run.
         ScenarioError: Its scenario.yaml is invalid.
         SimulationError: The open-loop simulation failed.
         ModelError: ``drift_tolerance`` is neither ``"auto"``, None nor a number > 0.
@@ -232,7 +236,7 @@ def verify_plan(
             progress(min(max(fraction, 0.0), 1.0), message)
 
     step(0.0, "reading the plan")
-    motion = load_plan(directory)
+    motion = load_plan(directory, require_manifest=require_manifest)
     logger.info("read %s: %d samples over %.6g s", directory, motion.n_samples, motion.duration)
     step(0.02, "checking torques against inverse dynamics")
     consistency = check_consistency(motion, tolerance=tolerance, path_tolerance=path_tolerance)

@@ -4,18 +4,15 @@ Every figure is embedded as a base64 PNG ``data:`` URI and the animation as a ba
 CSS is inline; there is no JavaScript and nothing is fetched (a Content-Security-Policy says
 so to the browser). Every user string is escaped.
 
-:func:`write_report` lays out what it is given; :func:`build_report` computes what the library
-can compute today from a scenario file and writes the report.
+:func:`write_report` lays out what it is given; :func:`coordspace.reporting.build_report`
+plans, verifies and animates a scenario file and gives the results to it.
 """
 
 from __future__ import annotations
 
 import logging
-import tempfile
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-
-import numpy as np
 
 from coordspace.exceptions import ModelError
 from coordspace.scenario import Scenario
@@ -29,7 +26,7 @@ from coordspace.viz.report_sections import (
     verification_section,
 )
 
-__all__ = ["REPORT_NAME", "Progress", "build_report", "render_report", "write_report"]
+__all__ = ["REPORT_NAME", "Progress", "render_report", "write_report"]
 
 logger = logging.getLogger(__name__)
 
@@ -233,79 +230,3 @@ def write_report(
     if progress is not None:
         progress(1.0, "report written")
     return target
-
-
-def build_report(
-    scenario_path: str | Path,
-    out_dir: str | Path,
-    progress: Progress | None = None,
-    resolution: int = 150,
-) -> Path:
-    """Plan a scenario file, verify the plan and write ``out_dir/report.html``.
-
-    Runs the planner (its map, lower bound, baselines — the scenario's own curve among
-    them — and the chosen trajectory), exports the chosen plan to a temporary folder and
-    verifies it independently (:func:`coordspace.verify.verify_plan`), animates it, and
-    writes the report. A deadlock is reported on the page, with the map.
-
-    Args:
-        scenario_path: The scenario file (YAML).
-        out_dir: Output folder (created).
-        progress: Called with (fraction, message).
-        resolution: Grid points per axis of the coordination-space map.
-
-    Returns:
-        The path of the report.
-    """
-    from coordspace.cspace import map_coordination_space
-    from coordspace.exceptions import EndpointCollisionError, NoCoordinationError
-    from coordspace.io import load_scenario
-    from coordspace.io.atomic import write_text
-    from coordspace.io.exports import write_csv
-    from coordspace.planning import plan
-    from coordspace.verify import verify_plan
-    from coordspace.viz.animation import MAX_FRAMES, animate, save_animation
-
-    def step(name: str, fraction: float) -> None:
-        if progress is not None:
-            progress(fraction, name)
-
-    step("loading the scenario", 0.0)
-    scenario = load_scenario(scenario_path)
-    checks: list[tuple[str, bool | None, str]] = []
-    try:
-        planned = plan(scenario, resolution=resolution,
-                       progress=lambda f, m: step(f"planning: {m}", 0.05 + 0.45 * f))
-    except (NoCoordinationError, EndpointCollisionError) as exc:
-        checks.append(("a collision-free coordination exists", False, str(exc)))
-        cmap = map_coordination_space(scenario, resolution=resolution)
-        return write_report(scenario, out_dir, verification=checks, coordination_map=cmap)
-    trajectory = planned.best.trajectory
-    audit = trajectory.audit()
-    checks.append(("the chosen curve is certified collision-free", True,
-                   f"certified clearance ≥ {planned.best.clearance * 1000:.2f} mm, margin "
-                   f"{scenario.safety_margin * 1000:g} mm"))
-    checks.append(("every limit holds in continuous time (planner's audit)", audit.passed,
-                   str(audit)))
-    step("verifying the exported plan independently", 0.55)
-    with tempfile.TemporaryDirectory() as tmp:
-        folder = Path(tmp)
-        write_text(folder / "scenario.yaml", Path(scenario_path).read_text(encoding="utf-8"))
-        write_csv(folder / "trajectory.csv", trajectory.sample(1000.0))
-        report = verify_plan(folder)
-    checks.append(("independent verification of the 1000 Hz export", report.passed,
-                   "; ".join(report.reasons) or "simulation, limits and clearance re-checked"))
-    checks += [("verification detail", None, line.strip()) for line in report.lines()[1:]]
-    step("animating", 0.75)
-    sample = trajectory.at_time(np.linspace(0.0, trajectory.duration, 4 * MAX_FRAMES - 3))
-    anim = animate(scenario, sample, distance_map=planned.coordination_map.distance_map,
-                   curves={"planner (chosen)": planned.best.curve})
-    with tempfile.TemporaryDirectory() as tmp:
-        gif = save_animation(anim, Path(tmp) / "animation.gif", dpi=100).read_bytes()
-
-    def report_progress(fraction: float, name: str) -> None:
-        step(name, 0.85 + 0.15 * fraction)
-
-    return write_report(scenario, out_dir, plan=planned, trajectory=trajectory,
-                        verification=checks, coordination_map=planned.coordination_map,
-                        animation_gif=gif, progress=report_progress if progress else None)

@@ -1,0 +1,118 @@
+"""The embedded demo: two SCARA arms on crossing paths, end to end, into one folder.
+
+One run: the workspace figure, the coordination-space map (with the paper's analytic GL1
+beside the exact map), the paper's curve s2 = s1² timed exactly, the planner's coordination
+(planned once), its exports, its independent verification, one animation and the report. The
+folder is written whole or not at all.
+"""
+
+from __future__ import annotations
+
+import textwrap
+from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
+
+from coordspace.budget import DEFAULT_BUDGET, Budget
+from coordspace.reporting import ReportOutcome
+
+__all__ = ["DEMO_RESOLUTION", "run_demo"]
+
+DEMO_RESOLUTION = 400
+"""Grid points per axis of the demo's map."""
+
+
+def run_demo(out: str | Path, *, budget: Budget = DEFAULT_BUDGET,
+             progress: Callable[[float, str], None] | None = None,
+             say: Callable[[str], None] = print) -> ReportOutcome:
+    """Run the demo into folder ``out``; ``say`` receives each line of its account.
+
+    Returns:
+        The report written into ``out`` and its checks (``passed``).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from coordspace.cli_outputs import (
+        MAP_FIGURE_BYTES,
+        gl1_or_none,
+        map_report,
+        plan_report,
+        write_map_outputs,
+    )
+    from coordspace.cspace.analysis import map_coordination_space
+    from coordspace.cspace.certify import clearance_along
+    from coordspace.cspace.gl1_compare import compare_methods
+    from coordspace.io import demo_scenario_path, load_scenario
+    from coordspace.io.atomic import save_figure, write_text
+    from coordspace.io.plan_folder import staged_folder
+    from coordspace.io.summary import scenario_summary
+    from coordspace.reporting import animation_gif, report_outcome
+    from coordspace.timing import CoordinationCurve
+    from coordspace.verify import verify_plan
+    from coordspace.viz import plot_workspace
+    from coordspace.workflow import plan_along, plan_scenario, write_plan_files
+
+    out = Path(out)
+    source = demo_scenario_path()
+    text = source.read_text(encoding="utf-8")
+    scenario = load_scenario(source)
+    say("coordspace demo: two SCARA arms on crossing straight paths "
+        "(a reconstruction of Lee & Bien's example)")
+    say(scenario_summary(scenario))
+    with staged_folder(out) as folder:
+        write_text(folder / "scenario.yaml", text)
+        fig, ax = plt.subplots(figsize=(6, 6))
+        plot_workspace(scenario, positions=((0.0, 0.0), (1.0, 1.0)), ax=ax)
+        save_figure(fig, folder / "workspace.png")
+        plt.close(fig)
+
+        cmap = map_coordination_space(scenario, resolution=DEMO_RESOLUTION, budget=budget,
+                                      check_npz=True, extra_bytes_per_cell=MAP_FIGURE_BYTES)
+        for line in map_report(cmap):
+            say(line)
+        curves = {"s2 = s1 (straight)": lambda x: (x, x),
+                  "s2 = s1² (the paper's)": lambda x: (x, x**2)}
+        for label, curve in curves.items():
+            c = clearance_along(cmap.space, curve)
+            verdict = ("certified clear" if c.is_clear(scenario.safety_margin)
+                       else "collides" if c.sampled_minimum <= scenario.safety_margin
+                       else "not certified")
+            say(f"  along {label}: minimum distance {c.sampled_minimum * 1000:.2f} mm at "
+                f"s1 = {c.s1:.4f}, s2 = {c.s2:.4f}; certified lower bound "
+                f"{c.lower_bound * 1000:.2f} mm: {verdict}")
+        say("the paper's analytic method GL1 (end links as segments, d0 = 0) against the "
+            f"exact end-link intersection region, {DEMO_RESOLUTION} × {DEMO_RESOLUTION} cells:")
+        say(textwrap.indent(compare_methods(scenario, resolution=DEMO_RESOLUTION,
+                                            repeats=1).table(), "  "))
+        say(f"  the exact map (every link pair, capsule radii, d0 = "
+            f"{scenario.safety_margin:g} m) has "
+            f"{cmap.distance_map.collision_fraction * 100:.2f}% of CS in collision: GL1 sees "
+            "end-link intersections only")
+        write_map_outputs(cmap, folder, curves, gl1_or_none(scenario, DEMO_RESOLUTION))
+
+        paper = plan_along(scenario, CoordinationCurve.from_expression("s1**2"),
+                           budget=budget)
+        for line in plan_report(paper):
+            say(line)
+        say("the planner (coordination: auto) beside the paper's s2 = s1²:")
+        auto = replace(scenario, coordination=replace(scenario.coordination, curve=None))
+        outcome = plan_scenario(auto, budget=budget, progress=progress)
+        say(outcome.planned.table())
+        for line in plan_report(outcome):
+            say(line)
+        write_plan_files(outcome, folder, rate=1000.0, scenario_text=text, budget=budget)
+        verification = verify_plan(folder, require_manifest=False)
+        say(verification.lines()[0])
+        gif = animation_gif(outcome, budget=budget)
+        (folder / "animation.gif").write_bytes(gif)
+        result = report_outcome(outcome, folder, scenario_text=text, verification=verification,
+                                gif=gif, budget=budget)
+    from coordspace.viz.report import REPORT_NAME
+
+    names = sorted(p.name for p in out.iterdir() if not p.name.startswith("."))
+    say(f"wrote {out}/: " + ", ".join(names))
+    say(f"the report is at {(out / REPORT_NAME).resolve()}")
+    return ReportOutcome(out / REPORT_NAME, result.checks)
