@@ -273,3 +273,48 @@ def test_report_plans_the_scenarios_curve_like_plan(tmp_path, capsys):
 def test_console_script_exit_code_of_a_failed_verification(tmp_path):
     result = _cli("verify", str(tmp_path))
     assert result.returncode == 1 and "has no manifest.json" in _one_line(result.stderr)
+
+
+BAD_INPUTS = {
+    "missing file": None,
+    "invalid YAML": "robots: [1\n",
+    "alias bomb": "a: &a [x, x, x, x, x, x, x, x, x]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a]\n"
+                  "c: &c [*b, *b, *b, *b, *b, *b, *b, *b]\nd: &d [*c, *c, *c, *c, *c, *c, *c]\n"
+                  "e: &e [*d, *d, *d, *d, *d, *d, *d, *d]\nf: [*e, *e, *e, *e, *e, *e, *e]\n",
+    "wrong type": "robots: 3\n",
+    "not a mapping": "- 1\n- 2\n",
+}
+
+
+@pytest.mark.parametrize("command", ["check", "map", "plan", "report"])
+@pytest.mark.parametrize("kind", sorted(BAD_INPUTS))
+def test_every_command_gives_one_line_exit_2_and_no_folder_on_bad_input(
+        tmp_path, capsys, command, kind):
+    path = tmp_path / "bad.yaml"
+    if BAD_INPUTS[kind] is not None:
+        path.write_text(BAD_INPUTS[kind])
+    out = tmp_path / "out"
+    args = [command, str(path)] + ([] if command == "check" else ["-o", str(out)])
+    assert main(args) == 2
+    err = _one_line(capsys.readouterr().err)
+    assert err.startswith("coordspace: error: ") and len(err) < 600
+    assert not out.exists()
+    _no_temporaries(tmp_path)
+
+
+@pytest.mark.parametrize("command", ["verify", "animate"])
+@pytest.mark.parametrize("kind", ["missing", "empty", "garbage csv"])
+def test_plan_folder_commands_on_bad_folders(tmp_path, capsys, command, kind):
+    folder = tmp_path / "plan"
+    if kind != "missing":
+        folder.mkdir()
+        (folder / "scenario.yaml").write_text(demo_scenario_path().read_text())
+    if kind == "garbage csv":
+        (folder / "trajectory.csv").write_text("t,s1\n1,2,3\n")
+    code = main([command, str(folder)])
+    err = _one_line(capsys.readouterr().err)
+    if command == "verify" and kind != "missing":
+        assert code == 1 and "has no manifest.json" in err  # not one run: not verified
+    else:
+        assert code == 2 and err.startswith("coordspace: error: ")
+    assert not (folder / "animation.gif").exists()
