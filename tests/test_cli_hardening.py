@@ -193,6 +193,7 @@ def test_verify_refuses_files_of_two_runs(tmp_path, capsys):
     (b / MANIFEST_NAME).unlink()  # an interrupted write
     assert main(["verify", str(b)]) == 1
     assert "has no manifest.json" in _one_line(capsys.readouterr().err)
+    assert main(["verify", str(b), "--unsealed"]) == 0  # a folder made by hand
 
 
 @pytest.mark.parametrize(("signum", "code", "word"), [(signal.SIGTERM, 143, "terminated"),

@@ -128,14 +128,15 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     from coordspace.io.plan_folder import FolderError, check_manifest
     from coordspace.verify import verify_plan
 
-    if Path(args.directory).is_dir():
+    sealed = not args.unsealed
+    if sealed and Path(args.directory).is_dir():
         try:  # files that are not those of one run fail verification (exit 1)
             check_manifest(args.directory, required=("scenario.yaml", "trajectory.csv"))
         except FolderError as exc:
             print(f"coordspace: verification failed: {_one_line(exc)}", file=sys.stderr)
             return EXIT_CHECK_FAILED
     report = verify_plan(args.directory, progress=_ProgressBar("verifying"),
-                         require_manifest=True)
+                         require_manifest=sealed)
     print("\n".join(report.lines()))
     if not report.passed:
         print(f"coordspace: verification failed: {'; '.join(report.reasons)}", file=sys.stderr)
@@ -283,6 +284,9 @@ def build_parser() -> argparse.ArgumentParser:
     report.set_defaults(func=_cmd_report)
     verify = sub.add_parser("verify", help="re-check an exported plan against its scenario")
     verify.add_argument("directory", help="a plan folder written by 'coordspace plan'")
+    verify.add_argument("--unsealed", action="store_true",
+                        help="verify a folder made by hand, without manifest.json (e.g. another "
+                             "planner's trajectory.csv beside its scenario.yaml)")
     verify.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                         help="show the traceback of an internal error")
     verify.set_defaults(func=_cmd_verify)
