@@ -425,3 +425,87 @@ def test_never_calls_python_eval(monkeypatch):
     monkeypatch.undo()
     with pytest.raises(CurveError, match="unknown name '__import__'"):
         parse_expression("__import__('os').system('echo hacked')")
+
+
+# ------------------------------------------------------------ indeterminate forms: limits
+@pytest.mark.parametrize(
+    ("text", "x", "expected"),
+    [
+        # f' = sqrt(s1) + s1/(2 sqrt(s1)) is 0 + 0·∞ at 0: its limit is 0; f'' = 3/(4 sqrt(s1))
+        ("s1*sqrt(s1)", 0.0, (0.0, 0.0, math.inf)),
+        ("-s1*sqrt(s1)", 0.0, (0.0, 0.0, -math.inf)),
+        ("s1**2*sqrt(s1)", 0.0, (0.0, 0.0, 0.0)),  # s1^2.5: C² at 0
+        ("sqrt(s1)*sqrt(s1)", 0.0, (0.0, 1.0, 0.0)),
+        ("(s1*sqrt(s1) + s1)/2", 0.0, (0.0, 0.5, math.inf)),
+        ("sqrt(s1**3)", 0.0, (0.0, 0.0, math.inf)),
+        ("1 + s1*sqrt(1 - s1)", 1.0, (1.0, -math.inf, -math.inf)),
+        ("(s1 - 0.5)**2*sqrt((s1 - 0.5)**2)", 0.5, (0.0, 0.0, 0.0)),  # |u|³, both sides
+    ],
+)
+def test_indeterminate_derivatives_are_their_limits(text, x, expected):
+    got = parse_expression(text).evaluate(x)
+    for g, e in zip((got.value, got.first, got.second), expected, strict=True):
+        assert g == pytest.approx(e, abs=1e-9), (text, got)
+        assert type(g) is float
+    arrays = parse_expression(text).evaluate(np.array([x, 0.25]))
+    assert arrays.first[0] == got.first and arrays.second[0] == got.second
+
+
+def test_a_kink_has_no_slope():
+    # sqrt(u²) = |u|: the slope is −1 on the left of 0.5 and +1 on the right
+    got = parse_expression("sqrt((s1 - 0.5)**2)").evaluate(0.5)
+    assert got.value == 0.0 and math.isnan(got.first)
+
+
+def test_finite_points_are_untouched_by_limits():
+    expr = parse_expression("s1*sqrt(s1)")
+    x = np.linspace(0.0, 1.0, 9)
+    got = expr.evaluate(x)
+    np.testing.assert_allclose(got.first[1:], 1.5 * np.sqrt(x[1:]), rtol=1e-15)
+    np.testing.assert_allclose(got.second[1:], 0.75 / np.sqrt(x[1:]), rtol=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        ("s1*sqrt(s1)", "its second derivative d²s2/ds1² is not finite at s1 = 0 (got inf)"),
+        ("sqrt(s1)", "its slope ds2/ds1 is not finite at s1 = 0 (got inf)"),
+        ("sqrt((s1 - 0.5)**2)*2*s1", "its slope ds2/ds1 is not finite at s1 = 0.5 (got nan)"),
+    ],
+)
+def test_curve_check_names_the_derivative_that_is_not_finite(text, fragment):
+    from coordspace.timing.curve import CoordinationCurve
+
+    with pytest.raises(CurveError) as info:
+        CoordinationCurve.from_expression(text)
+    assert fragment in str(info.value)
+
+
+def test_a_curve_with_finite_second_derivative_at_a_singular_point_is_accepted():
+    from coordspace.timing.curve import CoordinationCurve
+
+    curve = CoordinationCurve.from_expression("s1**2*sqrt(s1)")  # s1^2.5
+    sample = curve.evaluate(np.array([0.0, 1.0]))
+    assert sample.ds2[0] == pytest.approx(0.0, abs=1e-12)
+    assert sample.dds2[0] == pytest.approx(0.0, abs=1e-9)
+    assert sample.ds2[1] == pytest.approx(2.5) and sample.dds2[1] == pytest.approx(3.75)
+
+
+# ------------------------------------------------------------ error messages stay short
+def test_a_long_expression_is_quoted_around_the_error():
+    text = "s1 + " * 60 + "s1 ^ 2 + " + "s1 + " * 30 + "s1"
+    assert len(text) <= MAX_LENGTH
+    with pytest.raises(CurveError) as info:
+        parse_expression(text)
+    message = str(info.value)
+    column = text.index("^") + 1
+    assert info.value.column == column
+    assert f"unexpected character '^' at column {column} in \"…" in message
+    assert "s1 ^ 2" in message and "…\"; use ** for powers" in message
+    assert len(message) < 200
+
+
+def test_a_deep_expression_is_quoted_short():
+    with pytest.raises(CurveError, match="nests 150 levels") as info:
+        parse_expression("+".join(["s1"] * 150))
+    assert len(str(info.value)) < 200

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coordspace.exceptions import PathError
+from coordspace.exceptions import PathError, short_repr
 from coordspace.paths.cartesian import CORNER_ANGLE, CartesianPath
 from coordspace.paths.pieces import Arc, Line, Piece
 
@@ -337,11 +337,12 @@ def _blend_one(prev: Piece, nxt: Piece, turn: float, r: float, index: int,
 
 def _check_radius(radius: object) -> float:
     if isinstance(radius, bool) or not isinstance(radius, numbers.Real):
-        raise PathError(f"blend radius must be a number [m], got {radius!r}")
+        raise PathError(f"blend radius must be a number [m], got {short_repr(radius)}")
     if not math.isfinite(radius):
-        raise PathError(f"blend radius must be a finite number [m], got {radius!r}")
+        raise PathError(f"blend radius must be a finite number [m], got {short_repr(radius)}")
     if radius < 0:
-        raise PathError(f"blend radius must be ≥ 0 [m] (0 keeps the corners), got {radius!r}")
+        raise PathError("blend radius must be ≥ 0 [m] (0 keeps the corners), got "
+                        f"{short_repr(radius)}")
     return float(radius)
 
 
@@ -362,7 +363,7 @@ def blend_corners(path: CartesianPath, radius: float) -> BlendedPath:
     """
     radius = _check_radius(radius)
     if not isinstance(path, CartesianPath):
-        raise PathError(f"blend_corners needs a CartesianPath, got {path!r}")
+        raise PathError(f"blend_corners needs a CartesianPath, got {short_repr(path)}")
     pieces = path.pieces
     n = len(pieces)
     if radius == 0.0:

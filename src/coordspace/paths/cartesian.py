@@ -13,7 +13,6 @@ pieces, the derivatives are those of the following piece.
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -21,8 +20,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from coordspace.exceptions import PathError
-from coordspace.paths.pieces import Arc, Line, Piece
+from coordspace.exceptions import PathError, short_repr
+from coordspace.paths.pieces import Arc, Line, Piece, arc_distance_ranges, line_distance_ranges
 
 if TYPE_CHECKING:
     from coordspace.paths.blends import BlendedPath
@@ -59,7 +58,7 @@ class CartesianPath:
             raise PathError("a path needs at least one piece")
         for k, piece in enumerate(pieces):
             if not isinstance(piece, (Line, Arc)):
-                raise PathError(f"piece {k} must be a Line or an Arc, got {piece!r}")
+                raise PathError(f"piece {k} must be a Line or an Arc, got {short_repr(piece)}")
         scale = max(p.length for p in pieces)
         for k in range(1, len(pieces)):
             gap = math.dist(pieces[k - 1].end, pieces[k].start)
@@ -76,12 +75,15 @@ class CartesianPath:
         kind = np.array([isinstance(p, Arc) for p in pieces])
         self._data["is_arc"] = kind
         self._data["start"] = np.array([p.start for p in pieces])
-        self._data["dir"] = np.array(
-            [p.start_tangent if isinstance(p, Line) else (0.0, 0.0) for p in pieces])
+        self._data["end"] = np.array([p.end for p in pieces])
+        # unit tangents of the lines, as Line.start_tangent computes them (0 for arcs)
+        self._data["dir"] = np.where(kind[:, None], 0.0, (self._data["end"] - self._data["start"])
+                                     / lengths[:, None])
         self._data["center"] = np.array(
             [p.center if isinstance(p, Arc) else (0.0, 0.0) for p in pieces])
         self._data["radius"] = np.array([p.radius if isinstance(p, Arc) else 1.0 for p in pieces])
         self._data["a0"] = np.array([p.start_angle if isinstance(p, Arc) else 0.0 for p in pieces])
+        self._data["sweep"] = np.array([p.sweep if isinstance(p, Arc) else 0.0 for p in pieces])
         self._data["sign"] = np.array(
             [math.copysign(1.0, p.sweep) if isinstance(p, Arc) else 0.0 for p in pieces])
 
@@ -104,7 +106,8 @@ class CartesianPath:
                     f"waypoints {k - 1} and {k} are the same point {tuple(pts[k])}; "
                     "consecutive waypoints must differ"
                 )
-        return cls(tuple(Line(pts[k - 1], pts[k]) for k in range(1, len(pts))))
+        points = [tuple(p) for p in pts.tolist()]
+        return cls(tuple(Line(points[k - 1], points[k]) for k in range(1, len(points))))
 
     @classmethod
     def from_moves(cls, start: object, moves: Sequence[tuple]) -> CartesianPath:
@@ -127,7 +130,8 @@ class CartesianPath:
                 pieces.append(Arc.through(here, move[1], move[2]))
                 to = np.asarray(move[2], dtype=float)
             else:
-                raise PathError(f"move {k}: unknown kind {kind!r}, expected 'line' or 'arc'")
+                raise PathError(f"move {k}: unknown kind {short_repr(kind)}, expected 'line' "
+                                "or 'arc'")
             here = to
         return cls(tuple(pieces))
 
@@ -159,13 +163,18 @@ class CartesianPath:
     @property
     def corners(self) -> np.ndarray:
         """s at junctions where the tangent turns (tangent discontinuities), shape (C,)."""
-        out = []
-        for k in range(1, len(self.pieces)):
-            t0, t1 = self.pieces[k - 1].end_tangent, self.pieces[k].start_tangent
-            angle = math.atan2(t0[0] * t1[1] - t0[1] * t1[0], float(np.dot(t0, t1)))
-            if abs(angle) > CORNER_ANGLE:
-                out.append(self._data["breaks"][k])
-        return np.array(out)
+        if "corners" not in self._data:
+            d = self._data
+            t0, t1 = d["dir"][:-1].copy(), d["dir"][1:].copy()
+            for k in np.flatnonzero(d["is_arc"]):
+                if k > 0:
+                    t1[k - 1] = self.pieces[k].start_tangent
+                if k < len(self.pieces) - 1:
+                    t0[k] = self.pieces[k].end_tangent
+            angle = np.arctan2(t0[:, 0] * t1[:, 1] - t0[:, 1] * t1[:, 0],
+                               t0[:, 0] * t1[:, 0] + t0[:, 1] * t1[:, 1])
+            d["corners"] = d["breaks"][1:-1][np.abs(angle) > CORNER_ANGLE]
+        return self._data["corners"].copy()
 
     @property
     def start(self) -> np.ndarray:
@@ -221,6 +230,38 @@ class CartesianPath:
         """G(s) [m], shape (N, 2) or (2,)."""
         return self.evaluate(s).position
 
+    def _piece_ranges(self, point: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                      index: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Exact distance ranges of the parts [lo, hi] (arc lengths) of pieces ``index``.
+
+        Returns dmin, dmax and the arc lengths of both from ``lo``, each of shape (M,).
+        """
+        d = self._data
+        out = [np.empty(len(index)) for _ in range(4)]
+        arc = d["is_arc"][index]
+        for sel, ranges in ((~arc, self._line_ranges), (arc, self._arc_ranges)):
+            if sel.any():
+                for o, v in zip(out, ranges(point, lo[sel], hi[sel], index[sel]), strict=True):
+                    o[sel] = v
+        return tuple(out)
+
+    def _line_ranges(self, point, lo, hi, k):
+        d = self._data
+        start, end, u = d["start"][k], d["end"][k], d["dir"][k]
+        whole = (lo == 0.0) & (hi == d["cum"][k + 1] - d["cum"][k])
+        a = np.where(whole[:, None], start, start + lo[:, None] * u)
+        b = np.where(whole[:, None], end, start + hi[:, None] * u)
+        return line_distance_ranges(a, b, point)
+
+    def _arc_ranges(self, point, lo, hi, k):
+        d = self._data
+        radius, sign = d["radius"][k], d["sign"][k]
+        sweep = d["sweep"][k]
+        whole = (lo == 0.0) & (hi == d["cum"][k + 1] - d["cum"][k])
+        a0 = np.where(whole, d["a0"][k], d["a0"][k] + sign * lo / radius)
+        sw = np.where(whole, sweep, sign * (hi - lo) / radius)
+        return arc_distance_ranges(d["center"][k], radius, a0, sw, point)
+
     def distance_ranges(self, point: object, chunks_per_piece: int) -> np.ndarray:
         """Exact (min, max) distance [m] from ``point`` over equal chunks of every piece.
 
@@ -228,24 +269,26 @@ class CartesianPath:
             Array of shape (pieces · chunks_per_piece, 2).
         """
         point = np.asarray(point, dtype=float)
-        out = []
-        for piece in self.pieces:
-            edges = np.linspace(0.0, piece.length, chunks_per_piece + 1)
-            for lo, hi in itertools.pairwise(edges):
-                dmin, dmax, _, _ = piece.sub(lo, hi).distance_range(point)
-                out.append((dmin, dmax))
-        return np.array(out)
+        n, m = len(self.pieces), int(chunks_per_piece)
+        lengths = np.diff(self._data["cum"])
+        # the chunk edges of each piece, as np.linspace(0, length, m + 1) makes them
+        edges = np.arange(m + 1)[None, :] * (lengths / m)[:, None]
+        edges[:, -1] = lengths
+        index = np.repeat(np.arange(n), m)
+        dmin, dmax, _, _ = self._piece_ranges(point, edges[:, :-1].ravel(),
+                                              edges[:, 1:].ravel(), index)
+        return np.stack((dmin, dmax), axis=1)
 
     def distance_range(self, point: object) -> tuple[float, float, float, float]:
-        """Exact (min, max) distance [m] of the path from ``point`` and the s where they occur."""
+        """Exact (min, max) distance [m] of the path from ``point`` and the s where they occur.
+
+        Of equally near (far) pieces, the first.
+        """
         point = np.asarray(point, dtype=float)
-        best = (math.inf, -math.inf, 0.0, 0.0)
         cum, total = self._data["cum"], self.length
-        dmin, dmax, smin, smax = best
-        for k, piece in enumerate(self.pieces):
-            lo, hi, ell_lo, ell_hi = piece.distance_range(point)
-            if lo < dmin:
-                dmin, smin = lo, (cum[k] + ell_lo) / total
-            if hi > dmax:
-                dmax, smax = hi, (cum[k] + ell_hi) / total
-        return dmin, dmax, float(smin), float(smax)
+        index = np.arange(len(self.pieces))
+        lo, hi, ell_lo, ell_hi = self._piece_ranges(point, np.zeros(len(index)),
+                                                    np.diff(cum), index)
+        k_min, k_max = int(np.argmin(lo)), int(np.argmax(hi))
+        return (float(lo[k_min]), float(hi[k_max]), float((cum[k_min] + ell_lo[k_min]) / total),
+                float((cum[k_max] + ell_hi[k_max]) / total))

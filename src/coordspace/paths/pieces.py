@@ -12,16 +12,88 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coordspace.exceptions import PathError
+from coordspace.exceptions import PathError, short_repr
 
-__all__ = ["Arc", "Line", "Piece"]
+__all__ = ["Arc", "Line", "Piece", "arc_distance_ranges", "line_distance_ranges"]
 
 
 def _point(p: object, name: str) -> tuple[float, float]:
+    if (type(p) is tuple and len(p) == 2 and type(p[0]) is float and type(p[1]) is float
+            and math.isfinite(p[0]) and math.isfinite(p[1])):
+        return p  # the common case, without numpy
     arr = np.asarray(p, dtype=float)
     if arr.shape != (2,) or not np.all(np.isfinite(arr)):
-        raise PathError(f"{name} must be a finite point [x, y] in metres, got {p!r}")
+        raise PathError(f"{name} must be a finite point [x, y] in metres, got {short_repr(p)}")
     return float(arr[0]), float(arr[1])
+
+
+def line_distance_ranges(start: np.ndarray, end: np.ndarray, point: np.ndarray
+                         ) -> tuple[np.ndarray, ...]:
+    """Exact (min, max) distance of segments from ``point``, and the arc lengths ℓ of both.
+
+    Args:
+        start: Start points [m], shape (N, 2).
+        end: End points [m], shape (N, 2), each different from its start.
+        point: The point [m], shape (2,).
+
+    Returns:
+        dmin, dmax [m] and ℓ of the nearest and of the farthest point [m] (the start where
+        both ends are as far), each of shape (N,).
+    """
+    d = end - start
+    rel = point - start
+    t = np.clip((rel[:, 0] * d[:, 0] + rel[:, 1] * d[:, 1]) / (d[:, 0] ** 2 + d[:, 1] ** 2),
+                0.0, 1.0)
+    near = start + t[:, None] * d - point
+    dmin = np.hypot(near[:, 0], near[:, 1])
+    d0 = np.hypot(rel[:, 0], rel[:, 1])
+    far = end - point
+    d1 = np.hypot(far[:, 0], far[:, 1])
+    length = np.hypot(d[:, 0], d[:, 1])
+    return dmin, np.maximum(d0, d1), t * length, np.where(d0 >= d1, 0.0, length)
+
+
+def arc_distance_ranges(center: np.ndarray, radius: np.ndarray, start_angle: np.ndarray,
+                        sweep: np.ndarray, point: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Exact (min, max) distance of arcs from ``point``, and the arc lengths ℓ of both.
+
+    The candidates are the ends and the points of the arc on the line through its centre
+    and ``point`` (the nearest and farthest points of the full circle), where they lie on
+    the arc; of equally near (far) candidates, the first in that order.
+
+    Args:
+        center: Centres [m], shape (N, 2).
+        radius: Radii [m], shape (N,).
+        start_angle: Angles of the start points seen from the centres [rad], shape (N,).
+        sweep: Signed sweeps [rad], shape (N,), 0 < |sweep| < 2π.
+        point: The point [m], shape (2,).
+
+    Returns:
+        dmin, dmax [m] and ℓ of the nearest and of the farthest point [m], shapes (N,).
+    """
+    rel = point - center
+    toward = np.arctan2(rel[:, 1], rel[:, 0])
+    span = np.abs(sweep)
+    forward = sweep > 0
+    two_pi = 2 * math.pi
+    offsets = [np.zeros_like(span), span]
+    valid = [np.ones(len(span), bool), np.ones(len(span), bool)]
+    has_direction = np.hypot(rel[:, 0], rel[:, 1]) > 0
+    for target in (toward, toward + math.pi):
+        off = np.where(forward, (target - start_angle) % two_pi, (start_angle - target) % two_pi)
+        offsets.append(off)
+        valid.append(has_direction & (off <= span))
+    off = np.stack(offsets, axis=1)
+    ok = np.stack(valid, axis=1)
+    angle = start_angle[:, None] + np.where(forward, 1.0, -1.0)[:, None] * off
+    px = center[:, 0, None] + radius[:, None] * np.cos(angle) - point[0]
+    py = center[:, 1, None] + radius[:, None] * np.sin(angle) - point[1]
+    dist = np.hypot(px, py)
+    rows = np.arange(len(span))
+    i_min = np.argmin(np.where(ok, dist, np.inf), axis=1)
+    i_max = np.argmax(np.where(ok, dist, -np.inf), axis=1)
+    return (dist[rows, i_min], dist[rows, i_max], off[rows, i_min] * radius,
+            off[rows, i_max] * radius)
 
 
 @dataclass(frozen=True)
@@ -56,13 +128,9 @@ class Line:
 
     def distance_range(self, point: np.ndarray) -> tuple[float, float, float, float]:
         """Exact (min, max) distance from ``point`` and the arc lengths ℓ where they occur."""
-        a, d = np.asarray(self.start), np.asarray(self.end) - self.start
-        t = float(np.clip(np.dot(np.asarray(point) - a, d) / np.dot(d, d), 0.0, 1.0))
-        dmin = float(np.linalg.norm(a + t * d - point))
-        d0 = float(np.linalg.norm(a - point))
-        d1 = float(np.linalg.norm(a + d - point))
-        lmax = 0.0 if d0 >= d1 else self.length
-        return dmin, max(d0, d1), t * self.length, lmax
+        out = line_distance_ranges(np.array([self.start]), np.array([self.end]),
+                                   np.asarray(point, dtype=float))
+        return tuple(float(v[0]) for v in out)  # type: ignore[return-value]
 
 
 @dataclass(frozen=True)
@@ -87,12 +155,12 @@ class Arc:
             value = getattr(self, name)
             if (isinstance(value, bool) or not isinstance(value, numbers.Real)
                     or not math.isfinite(value)):
-                raise PathError(f"Arc.{name} must be a finite number, got {value!r}")
+                raise PathError(f"Arc.{name} must be a finite number, got {short_repr(value)}")
             object.__setattr__(self, name, float(value))
         if self.radius <= 0:
-            raise PathError(f"Arc.radius must be > 0 m, got {self.radius!r}")
+            raise PathError(f"Arc.radius must be > 0 m, got {self.radius:.6g}")
         if not 0 < abs(self.sweep) < 2 * math.pi:
-            raise PathError(f"Arc.sweep must satisfy 0 < |sweep| < 2π rad, got {self.sweep!r}")
+            raise PathError(f"Arc.sweep must satisfy 0 < |sweep| < 2π rad, got {self.sweep:.6g}")
 
     @classmethod
     def through(cls, start: object, via: object, end: object) -> Arc:
@@ -161,24 +229,10 @@ class Arc:
 
     def distance_range(self, point: np.ndarray) -> tuple[float, float, float, float]:
         """Exact (min, max) distance from ``point`` and the arc lengths ℓ where they occur."""
-        point = np.asarray(point, dtype=float)
-        rel = point - self.center
-        candidates = [0.0, abs(self.sweep)]
-        if np.hypot(*rel) > 0:
-            toward = math.atan2(rel[1], rel[0])
-            for target in (toward, toward + math.pi):
-                # angular offset from the start, in the sweep's direction
-                off = (target - self.start_angle) % (2 * math.pi)
-                if self.sweep < 0:
-                    off = (self.start_angle - target) % (2 * math.pi)
-                if off <= abs(self.sweep):
-                    candidates.append(off)
-        sign = 1.0 if self.sweep > 0 else -1.0
-        dists = [float(np.linalg.norm(self._at(self.start_angle + sign * o) - point))
-                 for o in candidates]
-        i_min, i_max = int(np.argmin(dists)), int(np.argmax(dists))
-        return (dists[i_min], dists[i_max], candidates[i_min] * self.radius,
-                candidates[i_max] * self.radius)
+        out = arc_distance_ranges(np.array([self.center]), np.array([self.radius]),
+                                  np.array([self.start_angle]), np.array([self.sweep]),
+                                  np.asarray(point, dtype=float))
+        return tuple(float(v[0]) for v in out)  # type: ignore[return-value]
 
 
 Piece = Line | Arc

@@ -21,8 +21,13 @@ the power rule is used; otherwise a**b = exp(b log a), defined for a > 0.
 
 Values outside a function's domain give nan or ±inf (numpy's rules, without warnings);
 whoever uses the values decides what is acceptable (:mod:`coordspace.timing.curve` rejects
-them). At a point where a sub-expression's derivative is infinite and is multiplied by a
-zero (e.g. sqrt(s1**2) at s1 = 0), the derivatives are nan.
+them). Where the rules meet an indeterminate form at a point x where f is finite (a
+sub-expression's infinite derivative multiplied by a zero, e.g. s1*sqrt(s1) at s1 = 0:
+f' = sqrt(s1) + s1/(2 sqrt(s1)) = 0 + 0·∞), the derivative there is its limit at x, from
+the side or sides where f is defined (:func:`derivative_limit`): 0 for the slope of
+s1*sqrt(s1) at 0, +inf for its second derivative 3/(4 sqrt(s1)); nan where no limit exists
+(the sides disagree, as for the slope of sqrt((s1 - 0.5)**2) at 0.5, or the derivative
+oscillates).
 """
 
 from __future__ import annotations
@@ -51,6 +56,7 @@ __all__ = [
     "Number",
     "Unary",
     "Variable",
+    "derivative_limit",
     "parse_expression",
 ]
 
@@ -66,6 +72,8 @@ MAX_LENGTH = 500
 MAX_NESTING = 50
 #: Deepest accepted expression tree (operations applied to results of operations).
 MAX_DEPTH = 100
+#: Characters of the text that an error message quotes at most (around the column).
+_QUOTE = 70
 
 _DEFAULT_FIELD = "coordination.curve"
 _NAMES_HINT = (f"the variable is {VARIABLE}, the constant is pi, functions are "
@@ -193,6 +201,9 @@ class Expression:
     def evaluate(self, s1: np.ndarray | float) -> ExpressionValue:
         """f(s1), f'(s1) and f''(s1), exactly (up to rounding).
 
+        Where a derivative is indeterminate (nan) although f is finite, it is replaced by
+        its limit (:func:`derivative_limit`).
+
         Args:
             s1: Values of the variable, any shape (a scalar gives floats).
 
@@ -200,6 +211,22 @@ class Expression:
             An :class:`ExpressionValue` of arrays of the shape of ``s1``.
         """
         x = np.asarray(s1, dtype=float)
+        v, d1, d2 = self._jet(x)
+        todo = np.isfinite(v) & (np.isnan(d1) | np.isnan(d2)) & np.isfinite(x)
+        if todo.any():
+            at = x[todo]
+            for order, d in ((1, d1), (2, d2)):
+                sel = np.isnan(d[todo])
+                if sel.any():
+                    filled = d[todo]
+                    filled[sel] = [derivative_limit(self, float(a), order) for a in at[sel]]
+                    d[todo] = filled
+        if x.ndim == 0:
+            return ExpressionValue(float(v), float(d1), float(d2))
+        return ExpressionValue(v, d1, d2)
+
+    def _jet(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """f, f', f'' by the forward-mode rules alone, arrays of the shape of ``x``."""
         stack: list[tuple] = []
         with np.errstate(all="ignore"):
             for node in self._program:
@@ -216,10 +243,9 @@ class Expression:
                 else:
                     stack.append(call(node.function, stack.pop()))
         (v, d1, d2, _), = stack
-        out = [np.broadcast_to(np.asarray(a, dtype=float), x.shape).copy() for a in (v, d1, d2)]
-        if x.ndim == 0:
-            return ExpressionValue(*(float(a) for a in out))
-        return ExpressionValue(*out)
+        v, d1, d2 = (np.broadcast_to(np.asarray(a, dtype=float), x.shape).copy()
+                     for a in (v, d1, d2))
+        return v, d1, d2
 
     def __call__(self, s1: np.ndarray | float) -> np.ndarray:
         """f(s1), of the shape of ``s1``."""
@@ -253,7 +279,8 @@ class _Parser:
     def _error(self, what: str, column: int, expected: str, hint: str | None = None):
         return CurveError(
             self.field, self.text, expected,
-            message=f'{what} at column {column} in "{self.text}"; {hint or "expected " + expected}',
+            message=f'{what} at column {column} in {_quote(self.text, column)}; '
+                    f'{hint or "expected " + expected}',
             column=column,
         )
 
@@ -375,6 +402,16 @@ class _Parser:
         return node
 
 
+def _quote(text: str, column: int | None = None) -> str:
+    """``"text"``, or a part of at most about :data:`_QUOTE` characters around ``column``."""
+    if len(text) <= _QUOTE:
+        return f'"{text}"'
+    start = 0 if column is None else min(max(column - 1 - _QUOTE // 2, 0), len(text) - _QUOTE)
+    head = "…" if start > 0 else ""
+    tail = "…" if start + _QUOTE < len(text) else ""
+    return f'"{head}{text[start:start + _QUOTE]}{tail}"'
+
+
 def _depth(tree: Node) -> int:
     deepest, stack = 0, [(tree, 1)]
     while stack:
@@ -421,6 +458,71 @@ def parse_expression(text: str, field: str = _DEFAULT_FIELD) -> Expression:
     depth = _depth(tree)
     if depth > MAX_DEPTH:
         raise CurveError(field, stripped, f"at most {MAX_DEPTH} levels of operations",
-                         message=f'the expression "{stripped}" nests {depth} levels of '
+                         message=f"the expression {_quote(stripped)} nests {depth} levels of "
                                  f"operations, at most {MAX_DEPTH} are accepted; simplify it")
     return Expression(stripped, tree)
+
+
+# ------------------------------------------------------------------------ limits
+#: Steps h of the limit: 2**-12, 2**-18 and 2**-24 (times max(1, |x|)), small enough to see
+#: the limit and large enough that rounding (about eps/h² in a second derivative) stays far
+#: below what counts as a change.
+_LIMIT_STEPS = (2.0**-12, 2.0**-18, 2.0**-24)
+#: Differences between the derivatives at those steps smaller than this (relative to 1 and
+#: to their size) mean the derivative has settled.
+_LIMIT_SETTLED = 1e-6
+#: Differences shrinking by a factor below this converge (d ≈ L + c h^p, p > 0.025); the
+#: others do not (d ≈ c h^p with p < 0, or c log h).
+_LIMIT_SHRINK = 0.9
+
+
+def derivative_limit(expression: Expression, x: float, order: int) -> float:
+    """The limit of the ``order``-th derivative (1 or 2) of ``expression`` at ``x``.
+
+    For a point where the forward-mode rules give an indeterminate form. The derivative is
+    evaluated at x ± h for three steps h shrinking by 64 each: on each side where f is
+    defined, a derivative whose differences shrink (as for L + c h^p, p > 0) converges, to
+    the extrapolation of its geometric tail; one whose differences do not shrink (c h^p with
+    p < 0, c log h) diverges, to ±inf. Both sides must agree where both are defined.
+
+    Args:
+        expression: The expression.
+        x: The point.
+        order: 1 (f') or 2 (f'').
+
+    Returns:
+        The limit, ±inf where the derivative diverges, nan where there is none.
+    """
+    scale = max(1.0, abs(x))
+    limits = []
+    for side in (1.0, -1.0):
+        at = x + side * scale * np.array(_LIMIT_STEPS)
+        value, *derivatives = expression._jet(at)
+        d = derivatives[order - 1]
+        if not (np.all(np.isfinite(value)) and np.all(np.isfinite(d))):
+            continue  # f is not defined (or not smooth) on this side
+        limits.append(_tail_limit(d))
+    if not limits:
+        return math.nan
+    if len(limits) == 2 and not _same_limit(*limits):
+        return math.nan
+    return limits[0]
+
+
+def _tail_limit(d: np.ndarray) -> float:
+    """The limit of a sequence d0, d1, d2 taken at geometrically shrinking steps."""
+    step1, step2 = d[1] - d[0], d[2] - d[1]
+    ratio = step2 / step1 if step1 != 0 else math.inf
+    if 0 < ratio < _LIMIT_SHRINK:  # d ≈ L + c h^p, p > 0: L = d2 + step2·ratio/(1 − ratio)
+        return float(d[2] + step2 * ratio / (1 - ratio))
+    if abs(step2) <= _LIMIT_SETTLED * max(1.0, abs(d[2])):
+        return float(d[2])
+    if ratio >= _LIMIT_SHRINK:  # d ≈ c h^p with p < 0, or c log h: it diverges
+        return math.copysign(math.inf, step2)
+    return math.nan  # oscillating
+
+
+def _same_limit(a: float, b: float) -> bool:
+    if math.isinf(a) or math.isinf(b):
+        return a == b
+    return abs(a - b) <= 1e-6 * max(1.0, abs(a), abs(b))
