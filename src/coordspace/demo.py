@@ -105,7 +105,8 @@ def run_demo(out: str | Path, *, budget: Budget = DEFAULT_BUDGET,
             say(line)
         write_plan_files(outcome, folder, rate=1000.0, scenario_text=text, budget=budget)
         verification = verify_plan(folder, require_manifest=False)
-        say(verification.lines()[0])
+        say("independent verification of the 1000 Hz export: "
+            + ("passed" if verification.passed else "FAILED: " + "; ".join(verification.reasons)))
         gif = animation_gif(outcome, budget=budget)
         (folder / "animation.gif").write_bytes(gif)
         result = report_outcome(outcome, folder, scenario_text=text, verification=verification,
