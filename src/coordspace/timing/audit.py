@@ -223,15 +223,26 @@ def audit_report(system, states: tuple[AuditStates, ...], tolerance: float,
 class SaturationReport:
     """How often the paper's claim "at any time one joint is saturated" holds.
 
+    Counted on the method's own motion, before the uniform stretch by k that made it meet
+    every limit between its knots (``solution.info["time_stretch"]``, see
+    :func:`~coordspace.timing.timescale.least_slowdown`): a stretch by k scales the dynamic
+    part of every torque by 1/k², so a torque the method put on its limit sits about
+    2(k − 1) below it in the exported motion (``shortfall`` says how far, exactly).
+
     Attributes:
         torque_saturated: Fraction of the time with at least one torque at its limit.
         velocity_limited: Fraction with no torque saturated but a velocity or path-speed
             limit active (the claim does not hold on such arcs).
         neither: Fraction with no limit active at all.
-        tolerance: Relative distance to a limit that counts as "at it".
+        tolerance: Relative distance to a limit that counts as "at it", before the stretch.
+        stretch: The method's stretch k ≥ 1 undone for the count (1: none).
+        shortfall: How far below its limit the exported motion's largest torque ratio lies
+            at worst on the stages counted as saturated (≤ ``tolerance`` without a stretch).
     """
 
     torque_saturated: float
     velocity_limited: float
     neither: float
     tolerance: float
+    stretch: float = 1.0
+    shortfall: float = 0.0

@@ -144,6 +144,9 @@ def backward_pass(model, breaks, lo, hi, x_end, tol, ktol, x_ref, h_max, fs, fx,
                 top_here = mvc_at(model, sc, f, lo, hi)
                 top, u_here, _ = on_mvc(model, s - hb, f, lo, hi, -1)
                 kt[n - 1], ua[n - 1], ub[n - 1] = _FREE, 0.5 * k1, 0.5 * kc
+                if xc > top_here:  # capped by the MVC: the stage's σ̈ is its chord's
+                    chord = 0.5 * (x - top_here) / ha
+                    kt[n - 1], ua[n - 1], ub[n - 1] = _ON_MVC, chord, chord
                 ks[n], kx[n] = sc, min(xc, top_here)
                 n += 1
                 x = min(xc, top_here)

@@ -170,9 +170,15 @@ def velocity_cap(model, f):
 
 @nb.njit(cache=True)
 def _first_root(p2, p1, p0, cap):
-    """Smallest y ≥ 0 where p2 y² + p1 y + p0 turns positive (given p0 ≤ 0), else cap."""
+    """Smallest y ≥ 0 where p2 y² + p1 y + p0 turns positive (given p0 ≤ 0), else cap.
+
+    p0 = −inf is a limit that does not exist (a joint without acceleration limits, in a
+    system where another joint has them): it never binds.
+    """
     if p0 > 0:
         return 0.0
+    if p0 == -np.inf:
+        return cap
     if p0 == 0.0:
         if p1 > 0 or (p1 == 0 and p2 > 0):
             return 0.0

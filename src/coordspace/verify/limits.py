@@ -21,12 +21,30 @@ time-optimal plan sits *on* its active limits (ratio 1 to ~1e-13), so only round
 them: ``tolerance`` (default 1e-6) leaves seven orders of magnitude for rounding and still
 catches a torque 1e-5 too large. Between samples the verifier's interpolant is not the
 planner's motion. τ and q̈, linear, stay within their samples' values (convex combinations),
-but the Hermite velocity overshoots the true one where the acceleration jumps: on the demo
-with velocity limits that bind (3 and 4 rad/s), by 1.3e-3 of the limit at 250 Hz, 1.6e-4 at
-1000 Hz and 4.5e-5 at 4000 Hz. ``interpolation_tolerance`` (default 1e-3) accepts what a
-1000 Hz export costs and flags the 250 Hz one: a controller that interpolates that file
-would command 0.13 % over the limit.
+but the Hermite velocity overshoots the true one where the acceleration jumps (a bang arc
+meeting a velocity-limit arc, a switch of the torque). Across one jump Δq̈ of the acceleration
+inside a step of length h (the true velocity piecewise linear there), the Hermite velocity
+differs from the true one by at most
+
+.. math:: E = \frac{h\,|\Delta\ddot q|}{12},
+
+attained with the jump at θ = (3 + √3)/6 of the step (its error is linear in Δq̈; the
+maximum over the jump's place and the instant is 1/12, and the overshoot is the same order
+whatever the rate: it falls only as h). So between samples the velocity's ratio is taken less
+E / |bound|, per joint with Δq̈ = q̈_{k+1} − q̈_k of the step's samples, and the path speed's
+less h |J Δq̈| / (12 V) (J at either end of the step, the larger). A torque on a DC-motor
+torque–speed line is linear between samples while its bound moves with the Hermite q̇, which
+differs from the line between the samples' q̇ by :math:`6 d \theta(1 - \theta) \le 1.5|d|`,
+:math:`d = \Delta q/h - (\dot q_k + \dot q_{k+1})/2`: the torque's ratio is taken less its
+share of that shift, :math:`r \cdot 1.5|d| / (\omega_0 (1 - |\dot q|/\omega_0))`. The rest of the
+interpolation error is O(h²) of smooth motion, which ``interpolation_tolerance`` (default
+1e-3) covers. On the random plans of every feature of the plan → verify property test the
+raw overshoot reaches 1.4 % of a path-speed limit and 0.6 % of a velocity limit at 250 to
+500 Hz, and 1.4e-3 at the default 1000 Hz (a fixed 1e-3 failed correct plans there); it is
+never more than about half of E, and with it taken off no ratio of those 200 plans exceeds
+1 between samples.
 """
+
 
 from __future__ import annotations
 
@@ -38,9 +56,12 @@ import numpy as np
 from coordspace.robots.arm import PlanarArm
 from coordspace.scenario import RobotTask
 from coordspace.verify.interpolation import DenseMotion, dense_motion, velocity_extrema
-from coordspace.verify.plan_file import PlannedMotion
+from coordspace.verify.plan_file import PlannedMotion, RobotSamples
 
-__all__ = ["LIMIT_KINDS", "LimitAudit", "LimitRatio", "audit_limits"]
+__all__ = ["JUMP_OVERSHOOT", "LIMIT_KINDS", "LimitAudit", "LimitRatio", "audit_limits"]
+
+#: The Hermite velocity's largest error per unit of h |Δq̈| across one acceleration jump.
+JUMP_OVERSHOOT = 1.0 / 12.0
 
 #: The kinds of limits, in the order the audit reports them.
 LIMIT_KINDS = ("torque", "velocity", "acceleration", "position", "path_speed")
@@ -64,7 +85,9 @@ class LimitRatio:
         limit: The bound it is compared with there (the torque–speed line's, for torques).
         at_sample: Whether ``t`` is one of the CSV's samples.
         sample_ratio: The largest ratio at the samples.
-        between_ratio: The largest ratio strictly between samples (0 when none is checked).
+        between_ratio: The largest ratio strictly between samples (0 when none is checked),
+            for velocities and path speeds less the interpolant's error at an acceleration
+            jump (see the module notes).
     """
 
     kind: str
@@ -150,9 +173,23 @@ def _bounds(pairs) -> tuple[np.ndarray, np.ndarray]:
     return arr[:, 0], arr[:, 1]
 
 
-def _robot_ratios(task: RobotTask, dense: DenseMotion, vertex_t, vertex_dq):
-    """{kind: (ratio, value, limit, t, at_sample)} for one robot, ratio of shape (M, n)."""
+def _per_instant(per_step: np.ndarray, per_interval: int) -> np.ndarray:
+    """A per-step array (N − 1, ...) on the dense instants ((N − 1) · per_interval + 1, ...)."""
+    inner = np.repeat(per_step, per_interval, axis=0)
+    return np.concatenate((inner, per_step[-1:]), axis=0)
+
+
+def _robot_ratios(task: RobotTask, t: np.ndarray, robot: RobotSamples, dense: DenseMotion,
+                  vertex_t, vertex_dq, per_interval: int):
+    """{kind: (ratio, value, limit, t, at_sample, allowance)} for one robot, each (M, n).
+
+    ``allowance`` is what the interpolant's error at an acceleration jump explains of the
+    ratio between samples (see the module notes), 0 elsewhere.
+    """
     arm: PlanarArm = task.arm
+    h = np.diff(t)[:, None]
+    jump = np.diff(robot.ddq, axis=0)  # (N − 1, n)
+    error = JUMP_OVERSHOOT * h * np.abs(jump)  # [rad/s] per step and joint
     out = {}
     lower, upper = arm.torque_lower, arm.torque_upper
     ratio, bound = _side_ratio(dense.tau, lower, upper)
@@ -161,7 +198,17 @@ def _robot_ratios(task: RobotTask, dense: DenseMotion, vertex_t, vertex_dq):
         with np.errstate(divide="ignore"):
             ratio = np.where(scale > 0, ratio / scale, np.inf)
         bound = bound * np.clip(scale, 0.0, None)
-    out["torque"] = (ratio, dense.tau, bound, dense.t, dense.at_sample)
+    allowance = 0.0
+    if arm.no_load_speeds is not None:
+        # the Hermite q̇ differs from the line between the samples' q̇ by 6 d θ(1 − θ) ≤ 1.5 |d|,
+        # d = Δq/h − (q̇_k + q̇_k+1)/2: so much can the torque–speed bound move off the line
+        # that a torque on it follows between samples
+        mean = np.diff(robot.q, axis=0) / h - (robot.dq[:-1] + robot.dq[1:]) / 2
+        shift = _per_instant(1.5 * np.abs(mean), per_interval) / np.asarray(arm.no_load_speeds)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            allowance = np.where(dense.at_sample[:, None] | (scale <= 0), 0.0,
+                                 np.clip(ratio, 0.0, None) * shift / scale)
+    out["torque"] = (ratio, dense.tau, bound, dense.t, dense.at_sample, allowance)
     if arm.joint_velocity_limits is not None:
         lo, hi = _bounds(arm.joint_velocity_limits)
         values = np.concatenate((dense.dq, vertex_dq))
@@ -169,22 +216,29 @@ def _robot_ratios(task: RobotTask, dense: DenseMotion, vertex_t, vertex_dq):
         ratio, bound = _side_ratio(values, lo, hi)
         at = np.concatenate((np.broadcast_to(dense.at_sample[:, None], dense.dq.shape),
                              np.zeros(vertex_dq.shape, dtype=bool)))
-        out["velocity"] = (ratio, values, bound, times, at)
+        allowance = np.concatenate((_per_instant(error, per_interval), error)) / np.abs(bound)
+        out["velocity"] = (ratio, values, bound, times, at, np.where(at, 0.0, allowance))
     if arm.joint_acceleration_limits is not None:
         lo, hi = _bounds(arm.joint_acceleration_limits)
         ratio, bound = _side_ratio(dense.ddq, lo, hi)
-        out["acceleration"] = (ratio, dense.ddq, bound, dense.t, dense.at_sample)
+        out["acceleration"] = (ratio, dense.ddq, bound, dense.t, dense.at_sample, 0.0)
     if arm.joint_limits is not None:
         lo, hi = _bounds(arm.joint_limits)
         middle, half = (lo + hi) / 2, (hi - lo) / 2
         ratio = np.abs(dense.q - middle) / half
         out["position"] = (ratio, dense.q, np.where(dense.q >= middle, hi, lo), dense.t,
-                           dense.at_sample)
+                           dense.at_sample, 0.0)
     if task.path_speed_limit is not None:
         speed = np.linalg.norm(np.einsum("kij,kj->ki", arm.jacobian(dense.q), dense.dq), axis=1)
         limit = np.full_like(speed, task.path_speed_limit)
+        cartesian = np.maximum(  # |J Δq̈| at either end of each step [m/s²]
+            np.linalg.norm(np.einsum("kij,kj->ki", arm.jacobian(robot.q[:-1]), jump), axis=1),
+            np.linalg.norm(np.einsum("kij,kj->ki", arm.jacobian(robot.q[1:]), jump), axis=1))
+        allowance = _per_instant(JUMP_OVERSHOOT * h[:, 0] * cartesian, per_interval)
         out["path_speed"] = (speed[:, None] / task.path_speed_limit, speed[:, None],
-                             limit[:, None], dense.t, dense.at_sample)
+                             limit[:, None], dense.t, dense.at_sample,
+                             np.where(dense.at_sample, 0.0,
+                                      allowance / task.path_speed_limit)[:, None])
     return out
 
 
@@ -212,14 +266,15 @@ def audit_limits(
         dense = dense_motion(motion.t, robot, per_interval)
         instants = len(dense.t)
         vertex_t, vertex_dq = velocity_extrema(motion.t, robot)
-        for kind, (ratio, values, bounds, times, at) in _robot_ratios(
-                task, dense, vertex_t, vertex_dq).items():
+        for kind, (ratio, values, bounds, times, at, allowance) in _robot_ratios(
+                task, motion.t, robot, dense, vertex_t, vertex_dq, per_interval).items():
+            allowance = np.broadcast_to(allowance, ratio.shape).reshape(len(ratio), -1)
             ratio = ratio.reshape(len(ratio), -1)
             shape = ratio.shape
             times = np.broadcast_to(times.reshape(len(ratio), -1), shape)
             at = np.broadcast_to(at.reshape(len(ratio), -1), shape)
             i, j = np.unravel_index(int(np.argmax(ratio)), shape)
-            between = ratio[~at]
+            between = (ratio - allowance)[~at]
             found = LimitRatio(
                 kind, float(ratio[i, j]), float(times[i, j]), r, task.name,
                 None if kind == "path_speed" else int(j),

@@ -7,7 +7,11 @@ meet at the switch instant that the step's velocity increment implies. Its equat
 motion are the scenario's robot model, :math:`\ddot q = M(q)^{-1}(\tau - C(q, \dot q)\dot q -
 g(q) - \text{friction})` (:meth:`~coordspace.robots.arm.PlanarArm.forward_dynamics`). The
 integration restarts at every sample and at every switch, so that each piece sees a smooth
-torque, with :func:`scipy.integrate.solve_ivp` at tight tolerances. Coulomb friction takes
+torque, with DOP853 at tight tolerances (rtol 1e-10, atol 1e-12): by default the verifier's
+own compiled forward dynamics and DOP853 (:mod:`coordspace.verify.open_loop`, the same method
+and step control as :func:`scipy.integrate.solve_ivp`'s, ~0.05 s instead of ~8 s for the
+demo at 1000 Hz), or ``solve_ivp`` itself with the robot model (``engine="scipy"``; the two
+agree to ~1e-15 m of drift). Coulomb friction takes
 the sign of the *planned* velocity (linear between samples, the step split where it crosses
 zero): with the simulated one, a joint that the plan keeps at or near rest (a robot waiting,
 the start of a slow one) chatters across q̇ = 0 and stalls the integrator; where the velocity
@@ -38,9 +42,15 @@ for noise and other plans. Infeasible plans are far above: the corner plans of a
 did not stop at corners drift 71 to 81 mm at every rate (10 to 160 times the tolerance);
 torques scaled by 1.02 drift 9 to 21 mm (2.7 times the tolerance at 250 Hz, 10 at 1000 Hz),
 and other checks fail both. The floor keeps the gate from tightening without end at high
-rates, where the integrator and the Coulomb handling, not the samples, set the drift. The
-rule was measured on plans of 0.47 to 0.75 s: an open loop drifts more the longer it runs,
-so for long plans pass ``drift_tolerance`` explicitly (or None to report the drift only).
+rates, where the integrator and the Coulomb handling, not the samples, set the drift.
+
+**Windows.** The rule was measured on plans of 0.47 to 0.75 s, and an open loop drifts more
+the longer it runs (a correct 34 s plan drifted 36 mm in one open loop). So the simulation
+runs in windows of :data:`DRIFT_WINDOW` (0.5 s): each starts again from the plan's state at
+its first sample (the first at or after a multiple of the window), and the drift is that of
+one window, for a plan of any length; a demo-length plan is one window. ``window=None``
+gives one open loop over the whole plan (then pass ``drift_tolerance`` explicitly for long
+plans, or None to report the drift only).
 """
 
 from __future__ import annotations
@@ -57,6 +67,7 @@ from scipy.integrate import solve_ivp
 
 from coordspace.exceptions import CoordspaceError, ModelError
 from coordspace.robots.arm import PlanarArm
+from coordspace.verify import open_loop
 from coordspace.verify.path_distance import distance_to_path
 from coordspace.verify.plan_file import PlannedMotion, RobotSamples
 from coordspace.verify.torque_model import step_torques
@@ -65,6 +76,8 @@ __all__ = [
     "DRIFT_FLOOR",
     "DRIFT_PER_PERIOD",
     "DRIFT_RULE",
+    "DRIFT_WINDOW",
+    "ENGINES",
     "DriftResult",
     "OpenLoopSimulation",
     "SimulationError",
@@ -73,6 +86,11 @@ __all__ = [
 ]
 
 logger = logging.getLogger(__name__)
+
+#: Length [s] of the open loop's windows (see the module notes).
+DRIFT_WINDOW = 0.5
+#: The integrators of :func:`simulate_open_loop`.
+ENGINES = ("compiled", "scipy")
 
 
 class SimulationError(CoordspaceError):
@@ -149,6 +167,8 @@ class OpenLoopSimulation:
         rtol: Relative tolerance.
         atol: Absolute tolerance.
         seconds: Wall time [s].
+        engine: ``"compiled"`` or ``"scipy"`` (see :func:`simulate_open_loop`).
+        window: Length of the open loop's windows [s], None for one over the whole plan.
     """
 
     robots: tuple[DriftResult, DriftResult]
@@ -156,6 +176,8 @@ class OpenLoopSimulation:
     rtol: float
     atol: float
     seconds: float
+    engine: str = "compiled"
+    window: float | None = None
 
 
 def _coulomb_cuts(arm: PlanarArm, t0: float, h: float, v0: np.ndarray,
@@ -165,44 +187,164 @@ def _coulomb_cuts(arm: PlanarArm, t0: float, h: float, v0: np.ndarray,
     return [float(t0 + h * v0[j] / (v0[j] - v1[j])) for j in np.flatnonzero(cross)]
 
 
-def _simulate_robot(arm: PlanarArm, t: np.ndarray, robot: RobotSamples, method: str,
-                    rtol: float, atol: float, report: Callable[[float], None]):
-    n = arm.n_joints
-    states = np.empty((len(t), 2 * n))
-    states[0] = np.concatenate((robot.q[0], robot.dq[0]))
-    evaluations = 0
-    every = max(1, (len(t) - 1) // 50)
-    coulomb = np.asarray(arm.coulomb_friction)
+@dataclass(frozen=True)
+class _Pieces:
+    """The pieces of smooth torque of one robot's plan, in time order (P pieces).
+
+    On piece p the applied torque is base + slope (t − reference) and the Coulomb friction
+    is ``coulomb`` (the planned velocity's sign); ``sample`` is the sample index at the
+    piece's end where that is a sample, else −1.
+    """
+
+    starts: np.ndarray
+    ends: np.ndarray
+    base: np.ndarray
+    slope: np.ndarray
+    reference: np.ndarray
+    coulomb: np.ndarray
+    sample: np.ndarray
+    step: np.ndarray
+
+
+def _pieces(arm: PlanarArm, t: np.ndarray, robot: RobotSamples) -> _Pieces:
+    """Split every step at its torque switches and Coulomb sign changes (see the notes).
+
+    A step without either (almost all of them) is one piece of the linear torque, built for
+    all such steps at once; the others are split one by one.
+    """
+    coulomb = np.asarray(arm.coulomb_friction, dtype=float)
     has_coulomb = bool(np.any(coulomb > 0))
-    for k, torque in enumerate(step_torques(arm, t, robot)):
-        h = torque.t1 - torque.t0
-        v0, v1 = robot.dq[k], robot.dq[k + 1]
-        cuts = torque.cuts + (_coulomb_cuts(arm, torque.t0, h, v0, v1) if has_coulomb else [])
+    model = step_torques(arm, t, robot)
+    v = robot.dq
+    special = np.array([np.any(np.isfinite(m.switch)) or m.pulse is not None for m in model])
+    if has_coulomb:
+        special |= np.any((v[:-1] * v[1:] < 0) & (coulomb > 0), axis=1)
+    plain = np.flatnonzero(~special)
+    h = np.diff(t)[plain, None]
+    tau = robot.tau
+    middle = np.sign(v[plain] + 0.5 * (v[plain + 1] - v[plain]))  # the planned sign
+    parts = [(t[plain], t[plain + 1], tau[plain], (tau[plain + 1] - tau[plain]) / h,
+              np.broadcast_to(t[plain, None], tau[plain].shape), coulomb * middle,
+              plain + 1, plain)]
+    rows: list[tuple] = []
+    for k in np.flatnonzero(special):
+        torque = model[k]
+        h_k = torque.t1 - torque.t0
+        v0, v1 = v[k], v[k + 1]
+        cuts = torque.cuts + (_coulomb_cuts(arm, torque.t0, h_k, v0, v1) if has_coulomb else [])
         edges = [torque.t0, *sorted(c for c in cuts if torque.t0 < c < torque.t1), torque.t1]
-        state = states[k]
-        for start, end in itertools.pairwise(edges):
-            if end <= start:
-                continue
-            middle = (start + end) / 2
-            base, slope, reference = torque.piece(middle)
+        spans = [(a, b) for a, b in itertools.pairwise(edges) if b > a]
+        for i, (start, end) in enumerate(spans):
+            centre = (start + end) / 2
+            base, slope, reference = torque.piece(centre)
             # Coulomb friction with the planned velocity's sign on this piece (see the notes)
-            sign = np.sign(v0 + (middle - torque.t0) / h * (v1 - v0))
+            sign = np.sign(v0 + (centre - torque.t0) / h_k * (v1 - v0))
+            rows.append((start, end, base, slope, reference, coulomb * sign,
+                         k + 1 if i == len(spans) - 1 else -1, k))
+    if rows:
+        columns = list(zip(*rows, strict=True))
+        parts.append(tuple(np.array(c) for c in columns))
+    joined = [np.concatenate([np.asarray(p[i]) for p in parts]) for i in range(8)]
+    order = np.lexsort((joined[0], joined[7]))  # by step, then by start
+    starts, ends, base, slope, reference, friction, sample, step = (x[order] for x in joined)
+    return _Pieces(starts, ends, base, slope, reference, friction,
+                   sample.astype(np.int64), step.astype(np.int64))
 
-            def rhs(time_, y, base=base, slope=slope, reference=reference, sign=sign):
-                tau = base + slope * (time_ - reference)
-                if has_coulomb:
-                    tau = tau + coulomb * (np.sign(y[n:]) - sign)
-                return np.concatenate((y[n:], arm.forward_dynamics(y[:n], y[n:], tau)))
 
-            sol = solve_ivp(rhs, (start, end), state, method=method, rtol=rtol, atol=atol,
-                            first_step=end - start)
-            if sol.status < 0 or not np.all(np.isfinite(sol.y[:, -1])):
-                raise SimulationError(arm.name, float(sol.t[-1]), sol.message)
-            state = sol.y[:, -1]
-            evaluations += sol.nfev
-        states[k + 1] = state
-        if k % every == 0:
-            report((k + 1) / (len(t) - 1))
+def _simulate_scipy(arm: PlanarArm, pieces: _Pieces, states: np.ndarray, planned: np.ndarray,
+                    restarts: np.ndarray, method: str, rtol: float, atol: float,
+                    report: Callable[[float], None]) -> int:
+    """The pieces one :func:`~scipy.integrate.solve_ivp` call each (slow; any method)."""
+    n = arm.n_joints
+    friction = np.asarray(arm.coulomb_friction, dtype=float)
+    state, evaluations, total = states[0], 0, len(states) - 1
+    every = max(1, total // 50)
+    first = np.flatnonzero(np.diff(pieces.step, prepend=-1))  # each step's first piece
+    restart = set(first[np.isin(pieces.step[first], restarts)].tolist())
+    for p in range(len(pieces.starts)):
+        if p in restart:
+            state = planned[pieces.step[p]]
+        base, slope, reference = pieces.base[p], pieces.slope[p], pieces.reference[p]
+        coulomb = pieces.coulomb[p]
+
+        def rhs(time_, y, base=base, slope=slope, reference=reference, coulomb=coulomb):
+            # the robot model's friction has the simulated velocity's sign: swap it for the
+            # piece's planned one
+            tau = base + slope * (time_ - reference) + friction * np.sign(y[n:]) - coulomb
+            return np.concatenate((y[n:], arm.forward_dynamics(y[:n], y[n:], tau)))
+
+        start, end = float(pieces.starts[p]), float(pieces.ends[p])
+        sol = solve_ivp(rhs, (start, end), state, method=method, rtol=rtol, atol=atol,
+                        first_step=end - start)
+        if sol.status < 0 or not np.all(np.isfinite(sol.y[:, -1])):
+            raise SimulationError(arm.name, float(sol.t[-1]), sol.message)
+        state = sol.y[:, -1]
+        evaluations += sol.nfev
+        k = int(pieces.sample[p])
+        if k >= 0:
+            states[k] = state
+            if (k - 1) % every == 0:
+                report(k / total)
+    return evaluations
+
+
+def _simulate_compiled(arm: PlanarArm, pieces: _Pieces, states: np.ndarray,
+                       planned: np.ndarray, restarts: np.ndarray, rtol: float, atol: float,
+                       report: Callable[[float], None]) -> int:
+    """The pieces by the compiled DOP853 (:mod:`coordspace.verify.open_loop`), in chunks.
+
+    50 chunks for the progress, and one at every restart.
+    """
+    total = len(states) - 1
+    cuts = np.unique(np.concatenate((np.linspace(0, total, 51).astype(int), restarts,
+                                     [total])))  # step indices where a chunk begins
+    first = np.searchsorted(pieces.step, cuts)  # the chunks' first pieces
+    state, evaluations = states[0], 0
+    for a, b, k in zip(first[:-1], first[1:], cuts[:-1], strict=True):
+        if a == b:
+            continue
+        if k in restarts:
+            state = planned[k]
+        chunk = slice(int(a), int(b))
+        status, count, t_fail, state = open_loop.integrate_pieces(
+            arm, pieces.starts[chunk], pieces.ends[chunk], pieces.base[chunk],
+            pieces.slope[chunk], pieces.reference[chunk], pieces.coulomb[chunk],
+            pieces.sample[chunk], state, states, rtol, atol)
+        evaluations += count
+        if status != open_loop.OK:
+            reason = ("the step size fell below the rounding of t"
+                      if status == open_loop.TOO_SMALL_STEP else "the state became non-finite")
+            raise SimulationError(arm.name, t_fail, reason)
+        report(int(pieces.sample[b - 1]) / total)
+    return evaluations
+
+
+def _restarts(t: np.ndarray, window: float | None) -> np.ndarray:
+    """The steps (sample indices) where a window starts from the plan's state.
+
+    The first sample at or after each multiple of ``window`` [s], 0 included.
+    """
+    if window is None:
+        return np.zeros(1, dtype=np.int64)
+    marks = np.arange(0.0, t[-1], window)
+    return np.unique(np.minimum(np.searchsorted(t, marks), len(t) - 2)).astype(np.int64)
+
+
+def _simulate_robot(arm: PlanarArm, t: np.ndarray, robot: RobotSamples, method: str,
+                    rtol: float, atol: float, engine: str, window: float | None,
+                    report: Callable[[float], None]):
+    n = arm.n_joints
+    planned = np.concatenate((robot.q, robot.dq), axis=1)
+    states = np.full((len(t), 2 * n), np.nan)
+    states[0] = planned[0]
+    pieces = _pieces(arm, t, robot)
+    restarts = _restarts(t, window)
+    if engine == "compiled":
+        evaluations = _simulate_compiled(arm, pieces, states, planned, restarts, rtol, atol,
+                                         report)
+    else:
+        evaluations = _simulate_scipy(arm, pieces, states, planned, restarts, method, rtol,
+                                      atol, report)
     return states, evaluations
 
 
@@ -213,6 +355,8 @@ def simulate_open_loop(
     rtol: float = 1e-10,
     atol: float = 1e-12,
     progress: Callable[[float, str], None] | None = None,
+    engine: str = "auto",
+    window: float | None = DRIFT_WINDOW,
 ) -> OpenLoopSimulation:
     """Simulate both arms open loop under the plan's torques (linear between samples).
 
@@ -222,13 +366,33 @@ def simulate_open_loop(
         rtol: Relative tolerance of the integrator.
         atol: Absolute tolerance of the integrator [rad, rad/s].
         progress: Called as ``progress(fraction, message)`` with fraction in [0, 1].
+        engine: ``"compiled"``: the verifier's compiled DOP853 and forward dynamics
+            (:mod:`coordspace.verify.open_loop`), ``method`` must be ``"DOP853"``;
+            ``"scipy"``: :func:`~scipy.integrate.solve_ivp` with the robot model's forward
+            dynamics on every piece, ~10³ times slower (for cross-checks and other methods);
+            ``"auto"`` (default): compiled for DOP853, else scipy.
+        window: Length [s] of the open loop's windows: each starts from the plan's state at
+            the first sample at or after a multiple of it (see the module notes); None: one
+            open loop over the whole plan.
 
     Returns:
         The drift of each end effector at the sample instants.
 
     Raises:
         SimulationError: The integrator failed.
+        ModelError: ``engine`` is unknown, or ``"compiled"`` with a method other than DOP853,
+            or ``window`` is not None nor a number > 0.
     """
+    if window is not None and (isinstance(window, bool) or not isinstance(window, (int, float))
+                               or not (math.isfinite(window) and window > 0)):
+        raise ModelError("window", window, "must be None or a number > 0 [s]")
+    if engine not in (*ENGINES, "auto"):
+        raise ModelError("engine", engine, f"must be 'auto' or one of {', '.join(ENGINES)}")
+    if engine == "auto":
+        engine = "compiled" if method == "DOP853" else "scipy"
+    if engine == "compiled" and method != "DOP853":
+        raise ModelError("method", method, "the compiled engine integrates with DOP853 only; "
+                                           "use engine='scipy' for other solve_ivp methods")
     start = time.perf_counter()
     results = []
     for r, (task, robot) in enumerate(zip(motion.scenario.robots, motion.robots, strict=True)):
@@ -239,7 +403,8 @@ def simulate_open_loop(
             if progress is not None:
                 progress((r + fraction) / 2, message)
 
-        states, evaluations = _simulate_robot(arm, motion.t, robot, method, rtol, atol, report)
+        states, evaluations = _simulate_robot(arm, motion.t, robot, method, rtol, atol, engine,
+                                              window, report)
         n = arm.n_joints
         simulated = arm.end_effector(states[:, :n])
         planned = arm.end_effector(robot.q)
@@ -251,7 +416,8 @@ def simulate_open_loop(
                     "plan ≤ %.3g m, %d evaluations", arm.name, results[-1].max_path_drift,
                     results[-1].end_path_drift, results[-1].max_tracking_drift, evaluations)
     seconds = time.perf_counter() - start
-    return OpenLoopSimulation(tuple(results), method, rtol, atol, seconds)  # type: ignore[arg-type]
+    return OpenLoopSimulation(tuple(results), method, rtol, atol, seconds,  # type: ignore[arg-type]
+                              engine, window)
 
 
 #: The drift rule's floor [m] and slope [m/s] (see the module notes).

@@ -11,8 +11,10 @@ their paths' corners, that alone drifts the end effector 7.6 mm at 1000 Hz and 1
 So in a step where a joint's torque jumps or kinks, the model follows the two lines
 extrapolated from the neighbouring steps, :math:`L(t) = \tau_k + \sigma_L (t - t_k)` and
 :math:`R(t) = \tau_{k+1} + \sigma_R (t - t_{k+1})` (σ the slopes of the steps before and
-after), and switches from L to R at the fraction :math:`\theta_j` of the step that best
-explains the step's velocity increment from the file's own accelerations, per joint:
+after; a neighbouring step where that joint's torque jumps too gives no trend, and its line
+is taken flat: where two switches fall in adjacent steps, only one sample of the torque
+between them is known), and switches from L to R at the fraction :math:`\theta_j` of the step
+that best explains the step's velocity increment from the file's own accelerations, per joint:
 
 .. math::
 
@@ -27,11 +29,21 @@ it explains D better than the linear torque does. A joint *jumps* in step k when
 torque limit (a smooth torque's is :math:`O(h^2)`, ~1e-5 of the limit at 1000 Hz); the first
 and last steps stay linear.
 
-The model only moves impulse *within* a step, by at most :math:`|J| h/2` (θ ∈ [0, 1], the
+The switch only moves impulse *within* a step, by at most :math:`|J| h/2` (θ ∈ [0, 1], the
 pieces on the samples' own trends): it removes the O(h) error of correct plans (the
-corner-stop plans above drift 0.055 mm at 1000 Hz with it), and cannot supply the impulse of
-a velocity jump that no torque within the limits could make (a 1.7 rad/s jump in 1 ms needs
-~1 N m s; a 50 N m switch moves at most 0.025 N m s).
+corner-stop plans above drift 0.055 mm at 1000 Hz with it).
+
+**Pulses.** A bang arc shorter than a step (a burst of acceleration up to a speed limit just
+after a path junction, a short stage of a discretised method) leaves no sample of its own:
+the samples show the switch, D shows the burst. In a step where a torque jumps, a joint
+whose D the switch leaves unexplained by more than :data:`JUMP_THRESHOLD` of its limit gets
+a pulse at its torque limit on that side (shrunk by its torque–speed line at the step's
+larger speed), as wide as the rest of D needs and at most the step, around the switch.
+
+Neither ever exceeds the torque limits, so the model cannot supply the impulse of a velocity
+jump that no torque within the limits could make (a 1.7 rad/s jump in 1 ms needs ~1 N m s;
+a whole step of 1 ms at 25 N m gives 0.025 N m s), and it explains only what the velocity
+increments say (a torque column scaled by 1.02 drifts as before).
 """
 
 from __future__ import annotations
@@ -62,6 +74,8 @@ class StepTorque:
         switch: Switch instant per joint [s], NaN where the joint's torque is linear, (n,).
         left_slope: Slope of the line before the switch [N m/s], shape (n,).
         right_slope: Slope of the line after the switch [N m/s], shape (n,).
+        pulse: Per joint (start [s], end [s], level [N m]) of a pulse at the torque limit,
+            NaN where none, shape (n, 3); None for no pulse at all.
     """
 
     t0: float
@@ -71,11 +85,14 @@ class StepTorque:
     switch: np.ndarray
     left_slope: np.ndarray
     right_slope: np.ndarray
+    pulse: np.ndarray | None = None
 
     @property
     def cuts(self) -> list[float]:
-        """The switch instants strictly inside the step, sorted [s]."""
-        inside = self.switch[np.isfinite(self.switch)]
+        """The switch instants and pulse edges strictly inside the step, sorted [s]."""
+        inside = list(self.switch[np.isfinite(self.switch)])
+        if self.pulse is not None:
+            inside += list(self.pulse[:, :2][np.isfinite(self.pulse[:, :2])])
         return sorted(float(x) for x in inside if self.t0 < x < self.t1)
 
     def piece(self, middle: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -92,6 +109,9 @@ class StepTorque:
         slope[left] = self.left_slope[left]
         base[right], slope[right] = self.tau1[right], self.right_slope[right]
         reference[right] = self.t1
+        if self.pulse is not None:
+            on = (self.pulse[:, 0] <= middle) & (middle < self.pulse[:, 1])
+            base[on], slope[on] = self.pulse[on, 2], 0.0
         return base, slope, reference
 
 
@@ -129,9 +149,13 @@ def step_torques(arm: PlanarArm, t: np.ndarray, robot: RobotSamples) -> list[Ste
     if not flagged.size:
         return out
     masses = arm.mass_matrix((robot.q[flagged] + robot.q[flagged + 1]) / 2)
+    jumping = excess > JUMP_THRESHOLD * scale  # (N − 1, n)
     for i, k in enumerate(flagged):
-        jumps = excess[k] > JUMP_THRESHOLD * scale
-        left_slope, right_slope = delta[k - 1] / h[k - 1], delta[k + 1] / h[k + 1]
+        jumps = jumping[k]
+        # a neighbouring step that jumps itself has no trend: the line through its sample
+        # is taken flat (the torque between two close switches, one sample of it known)
+        left_slope = np.where(jumping[k - 1], 0.0, delta[k - 1] / h[k - 1])
+        right_slope = np.where(jumping[k + 1], 0.0, delta[k + 1] / h[k + 1])
         missing = masses[i] @ ((robot.dq[k + 1] - robot.dq[k]) / h[k]
                                - (robot.ddq[k] + robot.ddq[k + 1]) / 2)
         offset = _mean_offset(tau[k], tau[k + 1], left_slope, right_slope, h[k])
@@ -139,9 +163,46 @@ def step_torques(arm: PlanarArm, t: np.ndarray, robot: RobotSamples) -> list[Ste
         best = np.argmin(error, axis=0)
         better = error[best, np.arange(n)] < np.abs(missing)
         use = jumps & better
-        if not np.any(use):
-            continue
         switch = np.where(use, t[k] + _GRID[best] * h[k], np.nan)
+        pulse = _pulse(arm, robot, k, t, jumps, missing - np.where(
+            use, offset[best, np.arange(n)], 0.0), np.where(use, offset[best, np.arange(n)],
+                                                            0.0), switch, scale)
+        if not np.any(use) and pulse is None:
+            continue
         out[k] = StepTorque(float(t[k]), float(t[k + 1]), tau[k], tau[k + 1], switch,
-                            left_slope, right_slope)
+                            left_slope, right_slope, pulse)
     return out
+
+
+def _pulse(arm: PlanarArm, robot: RobotSamples, k: int, t: np.ndarray, jumps: np.ndarray,
+           residual: np.ndarray, offset: np.ndarray, switch: np.ndarray,
+           scale: np.ndarray) -> np.ndarray | None:
+    """The pulses at the torque limit that explain what the switch leaves of D (see notes).
+
+    In a step where a joint's torque jumps (``jumps``), per joint whose unexplained mean
+    torque ``residual`` exceeds :data:`JUMP_THRESHOLD` of its limit: a pulse at the limit on
+    the residual's side (shrunk by the torque–speed line at the step's larger speed), as
+    wide as the residual needs (at most the step), around the switch (the middle without
+    one). None if none.
+    """
+    h = t[k + 1] - t[k]
+    need = np.any(jumps) & (np.abs(residual) > JUMP_THRESHOLD * scale)
+    if not np.any(need):
+        return None
+    factor = np.ones_like(residual)
+    if arm.no_load_speeds is not None:
+        speed = np.maximum(np.abs(robot.dq[k]), np.abs(robot.dq[k + 1]))
+        factor = np.clip(1.0 - speed / np.asarray(arm.no_load_speeds), 0.0, None)
+    level = np.where(residual > 0, arm.torque_upper, arm.torque_lower) * factor
+    # the model's mean torque over the step, against which the pulse adds its impulse
+    gap = level - ((robot.tau[k] + robot.tau[k + 1]) / 2 + offset)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        width = np.clip(residual / gap * h, 0.0, h)
+    need &= np.isfinite(width) & (width > 0)
+    if not np.any(need):
+        return None
+    centre = np.where(np.isfinite(switch), switch, t[k] + h / 2)
+    start = np.clip(centre - width / 2, t[k], t[k + 1] - width)
+    pulse = np.full((len(residual), 3), np.nan)
+    pulse[need] = np.stack((start, start + width, level), axis=1)[need]
+    return pulse
