@@ -3,6 +3,7 @@
 The public API is flat: ``from coordspace import PlanarArm, CartesianPath, load_scenario``.
 """
 
+from coordspace._version import __version__
 from coordspace.cspace import CoordinationSpace, clearance_along, map_coordination_space
 from coordspace.exceptions import (
     CoordspaceError,
@@ -34,8 +35,6 @@ from coordspace.robots import Link, PlanarArm, scara
 from coordspace.scenario import Coordination, RobotTask, Scenario
 from coordspace.timing import CoordinationCurve, InfeasibleError, Trajectory, time_scale
 from coordspace.verify import verify_plan
-
-__version__ = "0.1.0"
 
 __all__ = [
     "Arc",

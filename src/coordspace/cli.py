@@ -17,8 +17,7 @@ import traceback
 from collections.abc import Sequence
 from pathlib import Path
 
-from coordspace import __version__
-from coordspace import cli_outputs as outputs
+from coordspace._version import __version__
 from coordspace.exceptions import CoordspaceError
 
 __all__ = ["EXIT_CHECK_FAILED", "EXIT_INTERNAL_ERROR", "EXIT_USER_ERROR", "main"]
@@ -57,24 +56,23 @@ def _cmd_map(args: argparse.Namespace) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
-    from coordspace.cli_outputs import MAP_FIGURE_BYTES
     from coordspace.cspace.analysis import map_coordination_space
     from coordspace.io import load_scenario
     from coordspace.io.plan_folder import staged_folder
+    from coordspace.text import gl1_line, map_lines
+    from coordspace.workflow import MAP_FIGURE_BYTES, gl1_region_or_note, write_map_files
 
     scenario = load_scenario(args.scenario)
     budget = _budget(args)
     cmap = map_coordination_space(scenario, resolution=args.resolution,
                                   progress=_ProgressBar("mapping"), budget=budget,
                                   check_npz=True, extra_bytes_per_cell=MAP_FIGURE_BYTES)
-    print("\n".join(outputs.map_report(cmap)))
-    gl1 = outputs.gl1_or_none(scenario, args.resolution)
-    if gl1 is not None:
-        print(f"  GL1 (the paper's analytic method, end links only, d0 = 0): region "
-              f"{gl1.area * 100:.2f}% of CS in {gl1.elapsed * 1000:.1f} ms")
+    print("\n".join(map_lines(cmap)))
+    gl1, note = gl1_region_or_note(scenario, args.resolution)
+    print(gl1_line(gl1, note))
     out = Path(args.output)
     with staged_folder(out) as folder:
-        written = outputs.write_map_outputs(cmap, folder, {"s2 = s1": lambda x: (x, x)}, gl1)
+        written = write_map_files(cmap, folder, {"s2 = s1": lambda x: (x, x)}, gl1)
     print(_written(out, written))
     return 0
 
@@ -104,6 +102,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from coordspace.io import load_scenario
     from coordspace.io.exports import check_export_budget
     from coordspace.io.plan_folder import staged_folder
+    from coordspace.text import plan_lines
     from coordspace.workflow import plan_scenario, write_plan_files
 
     scenario = load_scenario(args.scenario)
@@ -113,7 +112,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
                             budget=budget, progress=_ProgressBar("planning"))
     if outcome.planned is not None:
         print(outcome.planned.table())
-    print("\n".join(outputs.plan_report(outcome)))
+    print("\n".join(plan_lines(outcome)))
     tr = outcome.trajectory
     check_export_budget(tr.duration, args.rate, tuple(r.q.shape[1] for r in tr.robots), budget)
     out = Path(args.output)
@@ -145,18 +144,19 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 
 
 def _cmd_animate(args: argparse.Namespace) -> int:
-    from coordspace.viz.animation import animate_plan_folder, save_animation
+    from coordspace.workflow import animate_plan_folder, save_animation
 
     directory = Path(args.directory)
     target = Path(args.output) if args.output else directory / "animation.gif"
-    save_animation(animate_plan_folder(directory, fps=args.fps), target, dpi=args.dpi,
-                   budget=_budget(args))
+    budget = _budget(args)
+    save_animation(animate_plan_folder(directory, fps=args.fps, budget=budget), target,
+                   dpi=args.dpi, budget=budget)
     print(f"wrote {target}")
     return 0
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from coordspace.reporting import build_report
+    from coordspace.workflow import build_report
 
     result = build_report(args.scenario, Path(args.output), budget=_budget(args),
                           progress=_ProgressBar("report"))
@@ -170,7 +170,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    from coordspace.demo import run_demo
+    from coordspace.workflow.demo import run_demo
 
     result = run_demo(Path(args.output), budget=_budget(args),
                       progress=_ProgressBar("demo"))

@@ -105,7 +105,7 @@ def test_the_output_estimate_bounds_the_compressed_npz(demo):
     cmap = map_coordination_space(demo, resolution=300)
     dmap, cert = cmap.distance_map, cmap.certificate
     buf = io.BytesIO()
-    # the arrays of the CLI's map.npz (cli_outputs.write_map_outputs)
+    # the arrays of the CLI's map.npz (workflow.write_map_files, io.map_file.write_map_npz)
     np.savez_compressed(buf, s1=dmap.s1, s2=dmap.s2, distance=dmap.distance,
                         closest_pair=dmap.closest_pair, n_links=np.array(dmap.n_links),
                         safety_margin=dmap.safety_margin, lipschitz=np.array(dmap.lipschitz),

@@ -192,7 +192,7 @@ def test_one_velocity_jump_fails_through_the_cli_naming_the_step(plan_dir, tmp_p
         data[k, header.index("r1_dq2")] += 0.5  # [rad/s]
 
     _rewrite(folder, jump)
-    assert main(["verify", str(folder)]) == 1
+    assert main(["verify", str(folder), "--unsealed"]) == 1  # made by hand: no manifest
     captured = capsys.readouterr()
     assert "FAILED: step dynamics" in captured.out and "step dynamics" in captured.err
     report = verify_plan(folder)

@@ -20,11 +20,10 @@ from coordspace.viz.animation import (
     MAX_FRAMES,
     WriterUnavailableError,
     animate,
-    animate_plan_folder,
     frame_indices,
-    save_animation,
 )
 from coordspace.viz.workspace import capsule_outline
+from coordspace.workflow import animate_plan_folder, save_animation
 
 
 def _animate(*args, **kwargs):

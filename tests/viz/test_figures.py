@@ -21,9 +21,9 @@ from coordspace.cspace.gl1 import gl1_region
 from coordspace.cspace.gl1_curves import BoundaryCurve
 from coordspace.exceptions import ModelError, ResourceLimitError
 from coordspace.io import demo_scenario_path, load_scenario, scenario_from_dict
-from coordspace.planning import plan
+from coordspace.planning import plan, solo_velocity_limits
 from coordspace.viz import workspace
-from coordspace.viz.animation import animate, save_animation
+from coordspace.viz.animation import animate
 from coordspace.viz.boundary import plot_boundary_curve, plot_gl1_boundaries
 from coordspace.viz.cspace import plot_cspace, plot_dr_space
 from coordspace.viz.movie import estimate_movie, frame_interval
@@ -32,9 +32,9 @@ from coordspace.viz.timing import (
     plot_path_speeds,
     plot_phase_plane,
     plot_torques,
-    solo_velocity_limits,
 )
 from coordspace.viz.workspace import plot_workspace
+from coordspace.workflow import save_animation
 
 CJK = ("机械臂甲", "ロボット乙")
 GLYPH = re.compile(r"Glyph \d+ .* missing from font")
@@ -207,7 +207,7 @@ def test_phase_plane_shows_each_robot_moving(planned):
     tr = planned.best.trajectory
     assert np.ptp(tr.knots.dsigma) < 1e-6  # σ̇ constant: the old figure was a flat line
     _fig, ax = plt.subplots(figsize=(7, 3.5), sharex=True)  # as `coordspace plan` calls it
-    plot_phase_plane(tr, ax)
+    plot_phase_plane(tr, ax, limits=solo_velocity_limits(tr.system.scenario))
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     motions = [line for line in ax.get_lines() if line.get_label().endswith(": motion")]
     assert len(motions) == 2
@@ -223,7 +223,7 @@ def test_phase_plane_shows_each_robot_moving(planned):
 def test_motion_stays_under_each_robots_limit_alone(planned):
     """Robot r's own limits involve s_r alone: no coordination exceeds its solo MVC."""
     tr = planned.best.trajectory
-    s, cap = solo_velocity_limits(tr, n=801)
+    s, cap = solo_velocity_limits(tr.system.scenario, n=801)
     dense = tr.dense(16)
     touched = []
     for r, robot in enumerate(dense.robots):

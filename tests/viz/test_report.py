@@ -17,10 +17,10 @@ from coordspace.cspace import map_coordination_space
 from coordspace.exceptions import ModelError
 from coordspace.io import demo_scenario_path, load_scenario, scenario_from_dict
 from coordspace.io.plan_folder import MANIFEST_NAME
-from coordspace.reporting import build_report
 from coordspace.timing import CoordinationCurve, time_scale
 from coordspace.viz import report_sections
-from coordspace.viz.report import REPORT_NAME, render_report, write_report
+from coordspace.viz.report import REPORT_NAME, render_report
+from coordspace.workflow import build_report, write_report
 
 SECTIONS = ("overview", "scenario", "animation", "cspace", "comparison", "trajectory",
             "verification")

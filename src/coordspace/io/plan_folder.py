@@ -65,7 +65,7 @@ def _sha256(path: Path) -> str:
 
 
 def _write_manifest(folder: Path, names: list[str], run_id: str) -> None:
-    from coordspace import __version__
+    from coordspace._version import __version__
 
     files = {name: {"bytes": (folder / name).stat().st_size, "sha256": _sha256(folder / name)}
              for name in sorted(names)}

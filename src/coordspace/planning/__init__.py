@@ -3,7 +3,13 @@
 from coordspace.planning.baselines import diagram_path, least_delay
 from coordspace.planning.motion import MotionCurve, exact_trajectory
 from coordspace.planning.planner import PlanCandidate, PlanResult, plan
-from coordspace.planning.solo import SoloCurve, SoloMotion, solo_durations, solo_motions
+from coordspace.planning.solo import (
+    SoloCurve,
+    SoloMotion,
+    solo_durations,
+    solo_motions,
+    solo_velocity_limits,
+)
 
 __all__ = [
     "MotionCurve",
@@ -17,4 +23,5 @@ __all__ = [
     "plan",
     "solo_durations",
     "solo_motions",
+    "solo_velocity_limits",
 ]

@@ -18,7 +18,7 @@ from coordspace.scenario import Scenario
 from coordspace.timing import Trajectory, time_scale
 from coordspace.timing.curve import CurveSample
 
-__all__ = ["SoloCurve", "SoloMotion", "solo_durations", "solo_motions"]
+__all__ = ["SoloCurve", "SoloMotion", "solo_durations", "solo_motions", "solo_velocity_limits"]
 
 
 @dataclass(frozen=True)
@@ -99,3 +99,30 @@ def solo_motions(scenario: Scenario, gridpoints: int = 1000,
 def solo_durations(scenario: Scenario) -> tuple[float, float]:
     """T1*, T2* [s]: each robot's exact minimum time along its path, corner stops included."""
     return tuple(m.optimum for m in solo_motions(scenario))  # type: ignore[return-value]
+
+
+def solo_velocity_limits(scenario: Scenario, n: int = 401) -> tuple[np.ndarray, np.ndarray]:
+    """Each robot's velocity limit alone along its own path: the largest ṡ_r at s_r.
+
+    The maximum-velocity curve of robot r moving alone (the other at rest): above it no
+    acceleration meets robot r's own torque, velocity, acceleration and path-speed limits, so
+    every coordinated motion stays on or below it (robot r's limits involve s_r alone).
+
+    Args:
+        scenario: The scenario (each robot's limits and path).
+        n: Samples of s_r.
+
+    Returns:
+        s, shape (n,), from 0 to 1, and ṡ_r,max [1/s], shape (2, n) (inf where nothing bounds
+        it).
+    """
+    from coordspace.timing.phase_plane import build_model, grid_mvc
+    from coordspace.timing.system import CoupledSystem
+
+    s = np.linspace(0.0, 1.0, n)
+    limits = np.empty((2, n))
+    for r in range(2):
+        model, _, _ = build_model(CoupledSystem(scenario, SoloCurve(r)),
+                                  max(n - 1, 2))
+        limits[r] = np.sqrt(np.maximum(grid_mvc(model, s)[0], 0.0))
+    return s, limits

@@ -1,15 +1,14 @@
 """Animation of a trajectory pair: both arms as capsules, the clearance, the point in CS.
 
 Making an animation is separate from saving it: :func:`animate` returns a matplotlib
-``FuncAnimation``; :func:`~coordspace.viz.movie.save_animation` (re-exported here) writes it
-by suffix, whole or not at all. matplotlib is imported inside each function.
+``FuncAnimation``; :func:`~coordspace.viz.movie.render_animation` (re-exported here) renders
+it as a GIF's or MP4's bytes. matplotlib is imported inside each function.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -17,7 +16,7 @@ from coordspace.exceptions import ModelError
 from coordspace.geometry.pairs import capsule_distance_pairs
 from coordspace.geometry.segments import segment_closest_2d
 from coordspace.scenario import Scenario
-from coordspace.viz.movie import WriterUnavailableError, save_animation
+from coordspace.viz.movie import WriterUnavailableError, render_animation
 from coordspace.viz.workspace import ROBOT_COLORS, capsule_outline, check_glyphs, font_families
 
 __all__ = [
@@ -26,10 +25,9 @@ __all__ = [
     "AnimationScene",
     "WriterUnavailableError",
     "animate",
-    "animate_plan_folder",
     "animation_frames",
     "frame_indices",
-    "save_animation",
+    "render_animation",
 ]
 
 MAX_FRAMES = 120
@@ -139,7 +137,7 @@ class AnimationScene:
         frames: What each frame shows.
         fps: Frames per second asked for.
         frame_interval: How long each frame shows [s]: 1 / fps on screen; while
-            :func:`save_animation` writes a file, the duration that file stores (a GIF's is
+            :func:`render_animation` renders a file, the duration that file stores (a GIF's is
             whole centiseconds), so that the pace readout says what the file plays.
         capsules: Per robot, the capsule polygons of its links with a radius > 0.
         skeletons: Per robot, the line through its joint points.
@@ -352,7 +350,7 @@ def animate(
         figsize: Figure size [in]; default 6 × 3.5 with a map, 3.5 × 3.5 without.
 
     Returns:
-        A ``matplotlib.animation.FuncAnimation`` (save it with :func:`save_animation`).
+        A ``matplotlib.animation.FuncAnimation`` (render it with :func:`render_animation`).
     """
     import matplotlib
 
@@ -390,38 +388,7 @@ def _animation(scenario, frames, distance_map, curves, fps, figsize):
     anim = FuncAnimation(fig, scene.draw, frames=len(frames), interval=1000.0 / fps,
                          blit=False, repeat=True)
     # matplotlib warns when an animation is collected undrawn ("assign it to a variable ... plt.
-    # show()"): meaningless for a windowless figure, and noise after a refused save_animation
+    # show()"): meaningless for a windowless figure, and noise after a refused render_animation
     anim._draw_was_started = True
     anim.scene = scene
     return anim
-
-
-def animate_plan_folder(
-    directory: str | Path,
-    fps: float = 30,
-    max_frames: int = MAX_FRAMES,
-    resolution: int = 200,
-):
-    """The animation of a plan folder written by ``coordspace plan``.
-
-    Reads ``scenario.yaml`` and ``trajectory.csv`` (with the verifier's reader, which checks
-    them), maps the coordination space at ``resolution`` points per axis and draws the
-    planned (s1, s2) on it.
-
-    Args:
-        directory: The plan folder.
-        fps: Frames per second of the playback.
-        max_frames: Largest number of frames.
-        resolution: Grid points per axis of the distance map.
-
-    Raises:
-        PlanFileError: A file is missing or malformed (names the file, line and column).
-    """
-    from coordspace.cspace import CoordinationSpace
-    from coordspace.verify import load_plan
-
-    motion = load_plan(directory)
-    dmap = CoordinationSpace(motion.scenario).distance_map(resolution)
-    planned = np.column_stack([robot.s for robot in motion.robots])
-    return animate(motion.scenario, motion, distance_map=dmap,
-                   curves={"planned curve": planned}, fps=fps, max_frames=max_frames)

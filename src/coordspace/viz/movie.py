@@ -1,4 +1,7 @@
-"""Saving animations by suffix: GIF through Pillow always, MP4 through FFmpeg when present.
+"""Rendering animations by format: GIF through Pillow always, MP4 through FFmpeg when present.
+
+:func:`render_animation` returns the file's bytes (it renders into a scratch folder); the
+caller writes them (:func:`coordspace.workflow.save_animation` does, whole or not at all).
 
 Before anything is rendered, the memory and the size of the file are estimated from the
 frame count and the pixel size and checked against a :class:`~coordspace.budget.Budget`.
@@ -21,7 +24,7 @@ __all__ = [
     "WriterUnavailableError",
     "estimate_movie",
     "frame_interval",
-    "save_animation",
+    "render_animation",
 ]
 
 GIF_MIN_CENTISECONDS = 2
@@ -146,9 +149,9 @@ def _frame_count(anim, scene) -> int:
     return int(count) if isinstance(count, (int, np.integer)) and count > 0 else 100
 
 
-def save_animation(anim, path: str | Path, dpi: float = 80, fps: float | None = None,
-                   budget: Budget = DEFAULT_BUDGET) -> Path:
-    """Write an animation by suffix, whole or not at all (temporary file, then rename).
+def render_animation(anim, suffix: str = ".gif", dpi: float = 80, fps: float | None = None,
+                     budget: Budget = DEFAULT_BUDGET) -> bytes:
+    """Render an animation as the bytes of a ``.gif`` or ``.mp4`` file.
 
     ``.gif`` goes through matplotlib's Pillow writer (always available), ``.mp4`` through
     its FFmpeg writer when ``matplotlib.animation.writers.is_available("ffmpeg")``. An
@@ -163,7 +166,7 @@ def save_animation(anim, path: str | Path, dpi: float = 80, fps: float | None = 
 
     Args:
         anim: A ``FuncAnimation`` (from :func:`animate`).
-        path: Target file, ending in ``.gif`` or ``.mp4``.
+        suffix: ``.gif`` or ``.mp4``.
         dpi: Resolution [dots per inch]; 80 gives about 480 × 280 px for the default figure.
         fps: Frames per second; default the animation's.
         budget: Limits on memory and output (``Budget(force=True)`` lifts them).
@@ -173,11 +176,10 @@ def save_animation(anim, path: str | Path, dpi: float = 80, fps: float | None = 
         WriterUnavailableError: ``.mp4`` without FFmpeg.
         ResourceLimitError: The estimated memory or file size exceeds ``budget``.
     """
+    import tempfile
+
     from matplotlib.animation import writers
 
-    from coordspace.io.atomic import atomic_path
-
-    path = Path(path)
     scene = getattr(anim, "scene", None)
     rate = fps if fps is not None else (scene.fps if scene is not None else 30.0)
     if not (np.isfinite(rate) and rate > 0):
@@ -185,9 +187,9 @@ def save_animation(anim, path: str | Path, dpi: float = 80, fps: float | None = 
     if isinstance(dpi, bool) or not isinstance(dpi, (int, float, np.number)) \
             or not (np.isfinite(dpi) and dpi > 0):
         raise ModelError("dpi", dpi, "must be a number > 0 [dots per inch]")
-    suffix = path.suffix.lower()
+    suffix = str(suffix).lower()
     if suffix not in (".gif", ".mp4"):
-        raise ModelError("path", str(path), "must end in .gif (Pillow) or .mp4 (FFmpeg)")
+        raise ModelError("suffix", suffix, "must be .gif (Pillow) or .mp4 (FFmpeg)")
     figure = scene.figure if scene is not None else anim._fig
     estimate = estimate_movie(_frame_count(anim, scene), tuple(figure.get_size_inches()),
                               float(dpi), suffix)
@@ -199,9 +201,10 @@ def save_animation(anim, path: str | Path, dpi: float = 80, fps: float | None = 
         writer = _pillow_writer(rate, interval)
     else:
         if not writers.is_available("ffmpeg"):
-            raise WriterUnavailableError("ffmpeg", path)
+            raise WriterUnavailableError("ffmpeg", f"an {suffix} file")
         writer = _ffmpeg_writer(rate)
-    with atomic_path(path) as tmp:
+    with tempfile.TemporaryDirectory(prefix="coordspace-movie-") as scratch:
+        tmp = Path(scratch) / f"movie{suffix}"
         if scene is None:
             anim.save(tmp, writer=writer, dpi=dpi)
         else:
@@ -213,4 +216,4 @@ def save_animation(anim, path: str | Path, dpi: float = 80, fps: float | None = 
                         writer.add_frame(rgba)
             finally:
                 scene.frame_interval = shown
-    return path
+        return tmp.read_bytes()

@@ -4,15 +4,14 @@ Every figure is embedded as a base64 PNG ``data:`` URI and the animation as a ba
 CSS is inline; there is no JavaScript and nothing is fetched (a Content-Security-Policy says
 so to the browser). Every user string is escaped.
 
-:func:`write_report` lays out what it is given; :func:`coordspace.reporting.build_report`
-plans, verifies and animates a scenario file and gives the results to it.
+:func:`render_report` lays out what it is given; :mod:`coordspace.workflow` plans, verifies
+and animates a scenario and writes the page.
 """
 
 from __future__ import annotations
 
 import logging
 from collections.abc import Callable, Mapping, Sequence
-from pathlib import Path
 
 from coordspace.exceptions import ModelError
 from coordspace.scenario import Scenario
@@ -26,7 +25,7 @@ from coordspace.viz.report_sections import (
     verification_section,
 )
 
-__all__ = ["REPORT_NAME", "Progress", "render_report", "write_report"]
+__all__ = ["REPORT_NAME", "Progress", "render_report"]
 
 logger = logging.getLogger(__name__)
 
@@ -100,8 +99,10 @@ def _curves(plan, trajectory) -> dict:
 def _gif(animation_gif) -> bytes | None:
     if animation_gif is None:
         return None
-    data = bytes(animation_gif) if isinstance(animation_gif, (bytes, bytearray)) \
-        else Path(animation_gif).read_bytes()
+    if not isinstance(animation_gif, (bytes, bytearray)):
+        raise ModelError("animation_gif", type(animation_gif).__name__,
+                         "must be the bytes of a GIF file")
+    data = bytes(animation_gif)
     if not data.startswith((b"GIF87a", b"GIF89a")):
         raise ModelError("animation_gif", f"{data[:6]!r}…", "must be a GIF file or its bytes")
     return data
@@ -143,8 +144,36 @@ def render_report(
     animation_gif=None,
     progress: Progress | None = None,
 ) -> str:
-    """The report's HTML text; the arguments are those of :func:`write_report`."""
-    from coordspace import __version__
+    """The report's HTML text: one self-contained page.
+
+    :func:`coordspace.workflow.write_report` writes it.
+    Each section shows what it is given, or says that it is missing.
+
+    Args:
+        scenario: The scenario (summary, workspace figure).
+        plan: What was chosen: a planner result (:class:`~coordspace.planning.PlanResult`,
+            anything with ``best`` (``method``, ``curve``, ``trajectory``), ``baselines``,
+            ``lower_bound``, ``rows``, ``coordination_map``: its curves go on the CS map and it
+            supplies the trajectory, map and comparison not given); or a mapping label →
+            curve (σ ↦ (s1, s2), or (K, 2) points), the chosen one first; or one curve (its
+            ``label`` names it). Default: the trajectory's curve.
+        trajectory: A :class:`~coordspace.timing.Trajectory`: torque, joint-velocity and
+            path-speed profiles, the phase plane, the saturation.
+        verification: Rows ``(check, passed, detail)`` (passed: True, False, or None for
+            information), or anything with a ``lines()`` method (and optionally ``passed``).
+        coordination_map: A :class:`~coordspace.cspace.CoordinationMap`.
+        comparison: Rows, mappings (or objects) with the keys of
+            :data:`~coordspace.viz.report_sections.COMPARISON_COLUMNS`: ``method``,
+            ``makespan_s``, ``gap_to_lower_bound`` (a fraction), ``min_clearance_m``,
+            ``planning_time_s``, optional ``note``.
+        animation_gif: The animation as a GIF's bytes (:func:`~coordspace.viz.movie.
+            render_animation`).
+        progress: Called before each section (see :data:`Progress`).
+
+    Returns:
+        The HTML text.
+    """
+    from coordspace._version import __version__
 
     if hasattr(plan, "best"):  # a planner result fills in what is not given
         trajectory = trajectory if trajectory is not None else plan.best.trajectory
@@ -178,55 +207,3 @@ def render_report(
         "minimum-time coordination of two robot arms</p></header>\n"
         f"<nav>{nav}</nav>\n<main>\n" + "\n".join(parts) + "\n</main>\n</body>\n</html>\n"
     )
-
-
-def write_report(
-    scenario: Scenario,
-    out_dir: str | Path,
-    *,
-    plan=None,
-    trajectory=None,
-    verification=None,
-    coordination_map=None,
-    comparison: Sequence | None = None,
-    animation_gif=None,
-    progress: Progress | None = None,
-) -> Path:
-    """Write ``out_dir/report.html``, one self-contained file, whole or not at all.
-
-    Each section shows what it is given, or says that it is missing.
-
-    Args:
-        scenario: The scenario (summary, workspace figure).
-        out_dir: Output folder (created).
-        plan: What was chosen: a planner result (:class:`~coordspace.planning.PlanResult`,
-            anything with ``best`` (``method``, ``curve``, ``trajectory``), ``baselines``,
-            ``lower_bound``, ``rows``, ``coordination_map``: its curves go on the CS map and it
-            supplies the trajectory, map and comparison not given); or a mapping label →
-            curve (σ ↦ (s1, s2), or (K, 2) points), the chosen one first; or one curve (its
-            ``label`` names it). Default: the trajectory's curve.
-        trajectory: A :class:`~coordspace.timing.Trajectory`: torque, joint-velocity and
-            path-speed profiles, the phase plane, the saturation.
-        verification: Rows ``(check, passed, detail)`` (passed: True, False, or None for
-            information), or anything with a ``lines()`` method (and optionally ``passed``).
-        coordination_map: A :class:`~coordspace.cspace.CoordinationMap`.
-        comparison: Rows, mappings (or objects) with the keys of
-            :data:`~coordspace.viz.report_sections.COMPARISON_COLUMNS`: ``method``,
-            ``makespan_s``, ``gap_to_lower_bound`` (a fraction), ``min_clearance_m``,
-            ``planning_time_s``, optional ``note``.
-        animation_gif: The animation as a GIF file or its bytes (:func:`~coordspace.viz.
-            animation.save_animation`).
-        progress: Called before each section (see :data:`Progress`).
-
-    Returns:
-        The path of the report.
-    """
-    from coordspace.io.atomic import write_text
-
-    text = render_report(scenario, plan=plan, trajectory=trajectory, verification=verification,
-                         coordination_map=coordination_map, comparison=comparison,
-                         animation_gif=animation_gif, progress=progress)
-    target = write_text(Path(out_dir) / REPORT_NAME, text)
-    if progress is not None:
-        progress(1.0, "report written")
-    return target

@@ -21,7 +21,6 @@ __all__ = [
     "plot_path_speeds",
     "plot_phase_plane",
     "plot_torques",
-    "solo_velocity_limits",
 ]
 
 
@@ -112,40 +111,13 @@ def plot_path_speeds(trajectory, ax=None):
     return artists
 
 
-def solo_velocity_limits(trajectory, n: int = 401) -> tuple[np.ndarray, np.ndarray]:
-    """Each robot's velocity limit alone along its own path: the largest ṡ_r at s_r.
-
-    The maximum-velocity curve of robot r moving alone (the other at rest): above it no
-    acceleration meets robot r's own torque, velocity, acceleration and path-speed limits, so
-    every coordinated motion stays on or below it (robot r's limits involve s_r alone).
-
-    Args:
-        trajectory: A :class:`~coordspace.timing.Trajectory` (its system gives the scenario).
-        n: Samples of s_r.
-
-    Returns:
-        s, shape (n,), from 0 to 1, and ṡ_r,max [1/s], shape (2, n) (inf where nothing bounds
-        it).
-    """
-    from coordspace.planning.solo import SoloCurve
-    from coordspace.timing.phase_plane import build_model, grid_mvc
-    from coordspace.timing.system import CoupledSystem
-
-    s = np.linspace(0.0, 1.0, n)
-    limits = np.empty((2, n))
-    for r in range(2):
-        model, _, _ = build_model(CoupledSystem(trajectory.system.scenario, SoloCurve(r)),
-                                  max(n - 1, 2))
-        limits[r] = np.sqrt(np.maximum(grid_mvc(model, s)[0], 0.0))
-    return s, limits
-
-
 @with_fonts
-def plot_phase_plane(trajectory, ax=None, limits: bool = True):
+def plot_phase_plane(trajectory, ax=None, limits=None):
     """Each robot's phase plane (s_r, ṡ_r): the motion, and the robot's velocity limit alone.
 
     One axes for both robots (robot 1 and robot 2 in their colours): the motion, solid, and
-    (``limits``) :func:`solo_velocity_limits`, dashed: a motion touching its dashed curve
+    each robot's velocity limit alone, dashed (``limits``, from
+    :func:`coordspace.planning.solo_velocity_limits`): a motion touching its dashed curve
     runs at that robot's own limit there. A robot that waits sits at (0, 0), one that has
     finished at (1, 0); ṡ_r = 0 at an interior s_r is a stop (a corner of its path).
     Unlike σ̇ along a curve parameterised by time (constant), this shows how each robot
@@ -154,7 +126,8 @@ def plot_phase_plane(trajectory, ax=None, limits: bool = True):
     Args:
         trajectory: A :class:`~coordspace.timing.Trajectory`.
         ax: Matplotlib axes; a new figure when None.
-        limits: Also draw each robot's velocity limit alone.
+        limits: Each robot's velocity limit alone, ``(s, caps)``: s shape (n,), caps [1/s]
+            shape (2, n) (inf where nothing bounds it); None: not drawn.
 
     Returns:
         The list of artists drawn (motion of robot 1, of robot 2, then the limits).
@@ -170,8 +143,8 @@ def plot_phase_plane(trajectory, ax=None, limits: bool = True):
         artists += ax.plot(robot.s, robot.ds, color=ROBOT_COLORS[r], lw=1.6,
                            label=f"{robot_label(r, robot.name)}: motion")
     top = max(float(np.max(robot.ds)) for robot in dense.robots)
-    if limits:
-        s, cap = solo_velocity_limits(trajectory)
+    if limits is not None:
+        s, cap = limits
         for r, robot in enumerate(dense.robots):
             shown = np.where(np.isfinite(cap[r]), cap[r], np.nan)
             if np.any(np.isfinite(shown)):

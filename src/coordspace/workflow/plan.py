@@ -1,23 +1,21 @@
-"""From a scenario to a plan, and from a plan to its folder: the one place that does both.
+"""From a scenario to a plan: the one place that decides how a scenario is planned.
 
 :func:`plan_scenario` honours the scenario's coordination settings (its curve, method, grid
 and boundary speeds; the planner when it gives no curve), checks the result against the
 budget (the plan's duration) and against its own continuous-time audit, and returns a
-:class:`PlanOutcome`. :func:`write_plan_files` writes what ``coordspace plan`` exports into a
-folder, after estimating its size. The CLI, the demo and the report call these two.
+:class:`PlanOutcome`. The CLI, the demo, the report and the examples call it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from coordspace.budget import DEFAULT_BUDGET, Budget
 from coordspace.exceptions import AuditError, CurveCollisionError
 from coordspace.scenario import Scenario
 
-__all__ = ["PlanOutcome", "plan_along", "plan_scenario", "write_plan_files"]
+__all__ = ["PlanOutcome", "plan_along", "plan_scenario"]
 
 Progress = Callable[[float, str], None]
 
@@ -113,62 +111,3 @@ def plan_scenario(scenario: Scenario, *, method: str | None = None,
     best = planned.best
     clearance = clearance_along(planned.coordination_map.space, best.curve)
     return _checked(scenario, best.trajectory, clearance, planned, budget)
-
-
-def write_plan_files(outcome: PlanOutcome, folder: str | Path, *, rate: float = 1000.0,
-                     scenario_text: str | None = None, budget: Budget = DEFAULT_BUDGET,
-                     figures: bool = True) -> list[Path]:
-    """Write a plan's files into ``folder``: what ``coordspace verify`` reads, and figures.
-
-    ``scenario.yaml`` (``scenario_text``, the scenario file as the user wrote it),
-    ``trajectory.csv``, ``trajectory.json``, ``summary.json``, ``comparison.csv`` (planner
-    results only) and the profile figures (unless ``figures`` is False). Write into a
-    :func:`~coordspace.io.plan_folder.staged_folder` so that the folder is one run.
-
-    Raises:
-        ResourceLimitError: The exports at ``rate`` would exceed the budget.
-    """
-    import matplotlib.pyplot as plt
-
-    from coordspace.io.atomic import save_figure, write_text
-    from coordspace.io.comparison import write_comparison
-    from coordspace.io.exports import (
-        check_export_budget,
-        summary,
-        write_csv,
-        write_json,
-        write_summary,
-    )
-    from coordspace.viz.timing import (
-        plot_joint_velocities,
-        plot_path_speeds,
-        plot_phase_plane,
-        plot_torques,
-    )
-
-    folder = Path(folder)
-    tr = outcome.trajectory
-    check_export_budget(tr.duration, rate, tuple(r.q.shape[1] for r in tr.robots), budget)
-    folder.mkdir(parents=True, exist_ok=True)
-    written = []
-    if scenario_text is not None:  # the folder carries its scenario: verifiable on its own
-        written.append(write_text(folder / "scenario.yaml", scenario_text))
-    if outcome.planned is not None:
-        written.append(write_comparison(folder / "comparison.csv", outcome.planned.rows))
-    sampled = tr.sample(rate)
-    written += [write_csv(folder / "trajectory.csv", sampled),
-                write_json(folder / "trajectory.json", sampled),
-                write_summary(folder / "summary.json",
-                              summary(tr, outcome.audit, outcome.saturation, outcome.clearance,
-                                      rate_hz=rate))]
-    if not figures:
-        return written
-    for name, plot, kwargs in (("torques.png", plot_torques, {"nrows": 2}),
-                               ("joint_velocities.png", plot_joint_velocities, {"nrows": 2}),
-                               ("path_speeds.png", plot_path_speeds, {}),
-                               ("phase_plane.png", plot_phase_plane, {})):
-        fig, axes = plt.subplots(figsize=(7, 5.5 if kwargs else 3.5), sharex=True, **kwargs)
-        plot(tr, axes)
-        written.append(save_figure(fig, folder / name))
-        plt.close(fig)
-    return written

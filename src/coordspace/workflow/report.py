@@ -1,7 +1,7 @@
 """The HTML report of a scenario: plan it as ``coordspace plan`` does, verify, animate, write.
 
 The page itself is laid out by :mod:`coordspace.viz.report`, which only draws what it is
-given; this module computes what it is given.
+given; this module computes what it is given and writes the page.
 """
 
 from __future__ import annotations
@@ -11,11 +11,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from coordspace.budget import DEFAULT_BUDGET, Budget
 
-__all__ = ["ReportOutcome", "build_report", "report_outcome"]
+__all__ = ["ReportOutcome", "build_report", "report_outcome", "verify_outcome", "write_report"]
 
 Progress = Callable[[float, str], None]
 
@@ -64,7 +62,7 @@ def verify_outcome(outcome, scenario_text: str, rate: float = 1000.0,
                    budget: Budget = DEFAULT_BUDGET):
     """Export ``outcome`` to a temporary plan folder and verify it independently."""
     from coordspace.verify import verify_plan
-    from coordspace.workflow import write_plan_files
+    from coordspace.workflow.folders import write_plan_files
 
     with tempfile.TemporaryDirectory() as tmp:
         write_plan_files(outcome, tmp, rate=rate, scenario_text=scenario_text, budget=budget,
@@ -72,24 +70,19 @@ def verify_outcome(outcome, scenario_text: str, rate: float = 1000.0,
         return verify_plan(tmp, require_manifest=False)
 
 
-def animation_gif(outcome, *, budget: Budget = DEFAULT_BUDGET, dpi: float = 100,
-                  resolution: int = 200) -> bytes:
-    """The animation of ``outcome`` as GIF bytes (the planner's map, or one at ``resolution``)."""
-    from coordspace.cspace import CoordinationSpace
-    from coordspace.viz.animation import MAX_FRAMES, animate, save_animation
+def write_report(scenario, out_dir: str | Path, **results) -> Path:
+    """Write ``out_dir/report.html``, whole or not at all; return its path.
 
-    tr = outcome.trajectory
-    sample = tr.at_time(np.linspace(0.0, tr.duration, 4 * MAX_FRAMES - 3))
-    if outcome.planned is not None:
-        dmap = outcome.planned.coordination_map.distance_map
-        curves = {"planner (chosen)": outcome.planned.best.curve}
-    else:
-        dmap = CoordinationSpace(outcome.scenario).distance_map(resolution)
-        curves = {str(tr.curve): tr.system.curve}
-    anim = animate(outcome.scenario, sample, distance_map=dmap, curves=curves)
-    with tempfile.TemporaryDirectory() as tmp:
-        return save_animation(anim, Path(tmp) / "animation.gif", dpi=dpi,
-                              budget=budget).read_bytes()
+    ``results`` are the keyword arguments of :func:`coordspace.viz.report.render_report`.
+    """
+    from coordspace.io.atomic import write_text
+    from coordspace.viz.report import REPORT_NAME, render_report
+
+    progress = results.get("progress")
+    target = write_text(Path(out_dir) / REPORT_NAME, render_report(scenario, **results))
+    if progress is not None:
+        progress(1.0, "report written")
+    return target
 
 
 def report_outcome(outcome, out_dir: str | Path, *, scenario_text: str, verification=None,
@@ -100,7 +93,7 @@ def report_outcome(outcome, out_dir: str | Path, *, scenario_text: str, verifica
     Verifies the plan (unless ``verification``, a :class:`~coordspace.verify.
     VerificationReport`, is given) and animates it (unless ``gif`` is given).
     """
-    from coordspace.viz.report import write_report
+    from coordspace.workflow.animation import animation_gif
 
     trajectory, audit = outcome.trajectory, outcome.audit
     scenario = outcome.scenario
@@ -160,8 +153,8 @@ def build_report(scenario_path: str | Path, out_dir: str | Path, *,
     )
     from coordspace.io import load_scenario
     from coordspace.io.plan_folder import staged_folder
-    from coordspace.viz.report import write_report
-    from coordspace.workflow import plan_scenario
+    from coordspace.viz.report import REPORT_NAME
+    from coordspace.workflow.plan import plan_scenario
 
     _step(progress, 0.0, "loading the scenario")
     scenario = load_scenario(scenario_path)
@@ -183,6 +176,4 @@ def build_report(scenario_path: str | Path, out_dir: str | Path, *,
                 outcome, folder, scenario_text=text, budget=budget,
                 progress=None if progress is None
                 else (lambda f, m: _step(progress, 0.5 + 0.5 * f, m)))
-    from coordspace.viz.report import REPORT_NAME
-
     return ReportOutcome(Path(out_dir) / REPORT_NAME, result.checks)

@@ -14,7 +14,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from coordspace.budget import DEFAULT_BUDGET, Budget
-from coordspace.reporting import ReportOutcome
+from coordspace.workflow.report import ReportOutcome
 
 __all__ = ["DEMO_RESOLUTION", "run_demo"]
 
@@ -35,13 +35,6 @@ def run_demo(out: str | Path, *, budget: Budget = DEFAULT_BUDGET,
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from coordspace.cli_outputs import (
-        MAP_FIGURE_BYTES,
-        gl1_or_none,
-        map_report,
-        plan_report,
-        write_map_outputs,
-    )
     from coordspace.cspace.analysis import map_coordination_space
     from coordspace.cspace.certify import clearance_along
     from coordspace.cspace.gl1_compare import compare_methods
@@ -49,11 +42,19 @@ def run_demo(out: str | Path, *, budget: Budget = DEFAULT_BUDGET,
     from coordspace.io.atomic import save_figure, write_text
     from coordspace.io.plan_folder import staged_folder
     from coordspace.io.summary import scenario_summary
-    from coordspace.reporting import animation_gif, report_outcome
+    from coordspace.text import gl1_line, map_lines, plan_lines
     from coordspace.timing import CoordinationCurve
     from coordspace.verify import verify_plan
     from coordspace.viz import plot_workspace
-    from coordspace.workflow import plan_along, plan_scenario, write_plan_files
+    from coordspace.workflow.animation import animation_gif
+    from coordspace.workflow.folders import (
+        MAP_FIGURE_BYTES,
+        gl1_region_or_note,
+        write_map_files,
+        write_plan_files,
+    )
+    from coordspace.workflow.plan import plan_along, plan_scenario
+    from coordspace.workflow.report import report_outcome
 
     out = Path(out)
     source = demo_scenario_path()
@@ -71,7 +72,7 @@ def run_demo(out: str | Path, *, budget: Budget = DEFAULT_BUDGET,
 
         cmap = map_coordination_space(scenario, resolution=DEMO_RESOLUTION, budget=budget,
                                       check_npz=True, extra_bytes_per_cell=MAP_FIGURE_BYTES)
-        for line in map_report(cmap):
+        for line in map_lines(cmap):
             say(line)
         curves = {"s2 = s1 (straight)": lambda x: (x, x),
                   "s2 = s1² (the paper's)": lambda x: (x, x**2)}
@@ -91,17 +92,20 @@ def run_demo(out: str | Path, *, budget: Budget = DEFAULT_BUDGET,
             f"{scenario.safety_margin:g} m) has "
             f"{cmap.distance_map.collision_fraction * 100:.2f}% of CS in collision: GL1 sees "
             "end-link intersections only")
-        write_map_outputs(cmap, folder, curves, gl1_or_none(scenario, DEMO_RESOLUTION))
+        gl1, note = gl1_region_or_note(scenario, DEMO_RESOLUTION)
+        if gl1 is None:
+            say(gl1_line(gl1, note))
+        write_map_files(cmap, folder, curves, gl1)
 
         paper = plan_along(scenario, CoordinationCurve.from_expression("s1**2"),
                            budget=budget)
-        for line in plan_report(paper):
+        for line in plan_lines(paper):
             say(line)
         say("the planner (coordination: auto) beside the paper's s2 = s1²:")
         auto = replace(scenario, coordination=replace(scenario.coordination, curve=None))
         outcome = plan_scenario(auto, budget=budget, progress=progress)
         say(outcome.planned.table())
-        for line in plan_report(outcome):
+        for line in plan_lines(outcome):
             say(line)
         write_plan_files(outcome, folder, rate=1000.0, scenario_text=text, budget=budget)
         verification = verify_plan(folder, require_manifest=False)
