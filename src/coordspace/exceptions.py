@@ -8,21 +8,31 @@ from __future__ import annotations
 
 import reprlib
 from collections.abc import Sequence
+from pathlib import Path
 
 __all__ = [
+    "AnalyticMethodError",
     "AuditError",
     "CoordspaceError",
     "CurveCollisionError",
     "CurveError",
+    "DelayError",
     "EndpointCollisionError",
+    "FolderError",
+    "InfeasibleError",
     "JointLimitError",
     "ModelError",
     "NoCoordinationError",
     "PathError",
+    "PlanFileError",
+    "PlanningError",
+    "RegionGridError",
     "ResourceLimitError",
     "ScenarioError",
+    "SimulationError",
     "SingularityError",
     "UnreachableError",
+    "WriterUnavailableError",
 ]
 
 
@@ -352,3 +362,171 @@ class ResourceLimitError(CoordspaceError):
         tail = f"; {hint}" if hint else ""
         super().__init__(f"{what} {size}{tail}; to go ahead anyway pass --force "
                          "(library: budget=Budget(force=True))")
+
+
+class AnalyticMethodError(CoordspaceError, ValueError):
+    """The paper's analytic GL1 cannot be applied to this scenario (wrong arm or path).
+
+    Attributes:
+        robot: Name of the robot.
+        field: What is wrong, e.g. ``path.pieces[1]``.
+        value: The offending value.
+        expected: What GL1 needs.
+    """
+
+    def __init__(self, robot: str, field: str, value: object, expected: str):
+        self.robot, self.value, self.expected = robot, value, expected
+        self.field = field
+        super().__init__(f"{robot}: {field} is {value!r}: {expected}")
+
+
+class RegionGridError(CoordspaceError, ValueError):
+    """Two region masks are on different grids.
+
+    Attributes:
+        shapes: The two mask shapes (R1, R2).
+    """
+
+    def __init__(self, first: tuple[int, int], second: tuple[int, int]):
+        self.shapes = (first, second)
+        super().__init__(f"regions are on different grids: {first} and {second}; "
+                         "compute both at the same resolution")
+
+
+class InfeasibleError(CoordspaceError):
+    """No motion along the curve satisfies the limits.
+
+    Attributes:
+        sigma: Curve parameter where it fails.
+        s1: Robot 1's path parameter there.
+        s2: Robot 2's path parameter there.
+        constraint: The constraint that cannot be met, e.g. "torque of joint 2 of robot 1".
+        reason: What happens there (the message given by the solver).
+    """
+
+    def __init__(self, message: str, sigma: float, s1: float, s2: float, constraint: str):
+        self.sigma = float(sigma)
+        self.s1 = float(s1)
+        self.s2 = float(s2)
+        self.constraint = constraint
+        self.reason = message
+        super().__init__(
+            f"no feasible motion along the curve at σ = {self.sigma:.6g} (s1 = {self.s1:.6g}, "
+            f"s2 = {self.s2:.6g}): {constraint}: {message}")
+
+
+class DelayError(CoordspaceError):
+    """No start delay of one robot keeps the two solo optimal motions clear.
+
+    Raised by the least-delay baseline; the planner records it as that candidate's failure.
+
+    Attributes:
+        leader: The robot that starts at once, 0-based.
+        follower: The robot whose start is delayed, 0-based.
+        delay: The largest delay tried [s].
+        certified: False: no delay up to the leader's arrival is clear at the samples;
+            True: a sampled-clear delay was found but its clearance could not be certified.
+    """
+
+    def __init__(self, leader: int, delay: float, certified: bool):
+        self.leader = int(leader)
+        self.follower = 1 - self.leader
+        self.delay = float(delay)
+        self.certified = bool(certified)
+        if certified:
+            text = (f"could not certify a delay of robot {self.follower + 1} (tried up to "
+                    f"{self.delay:.6g} s)")
+        else:
+            text = (f"no start delay of robot {self.follower + 1} up to {self.delay:.6g} s keeps "
+                    f"the solo motions clear (robot {self.leader + 1} cannot pass first)")
+        super().__init__(text)
+
+
+class PlanningError(CoordspaceError):
+    """The planner (or one of its steps) found no coordination it can certify and time.
+
+    Attributes:
+        stage: The step that failed, e.g. ``"coordination diagram"`` or ``"planner"``.
+        problem: What failed.
+        candidates: (method, reason) of every candidate tried and rejected, in order; empty
+            when the failure is not a choice among candidates.
+    """
+
+    def __init__(self, stage: str, problem: str,
+                 candidates: tuple[tuple[str, str], ...] = ()):
+        self.stage = stage
+        self.problem = problem
+        self.candidates = tuple(candidates)
+        tried = ""
+        if self.candidates:
+            tried = " (tried: " + "; ".join(f"{m}: {r}" for m, r in self.candidates) + ")"
+        super().__init__(f"{stage}: {problem}{tried}")
+
+
+class PlanFileError(CoordspaceError, ValueError):
+    """A plan folder or one of its files is missing or malformed.
+
+    Attributes:
+        path: The file (or folder) at fault.
+        problem: What is wrong and what would be valid.
+        line: 1-based line of the file, or None.
+        column: 1-based column (CSV field) of the file, or None.
+        column_name: Name of that CSV column (e.g. ``r2_q1``), or None.
+    """
+
+    def __init__(self, path: str | Path, problem: str, line: int | None = None,
+                 column: int | None = None, column_name: str | None = None):
+        self.path = str(path)
+        self.problem = problem
+        self.line = line
+        self.column = column
+        self.column_name = column_name
+        where = ""
+        if line is not None:
+            where = f", line {line}"
+            if column is not None:
+                where += f", column {column}" + (f" ({column_name})" if column_name else "")
+        super().__init__(f"{self.path}{where}: {problem}")
+
+
+class FolderError(CoordspaceError):
+    """An output folder cannot be written, or is not the complete output of one run.
+
+    Attributes:
+        path: The folder.
+        problem: What is wrong and what to do.
+    """
+
+    def __init__(self, path: str | Path, problem: str):
+        self.path = str(path)
+        self.problem = problem
+        super().__init__(f"{self.path}: {problem}")
+
+
+class SimulationError(CoordspaceError):
+    """The forward-dynamics integration of a plan's verification failed.
+
+    Attributes:
+        robot: Name of the robot.
+        t: Instant [s] where the integrator stopped.
+        reason: The integrator's message.
+    """
+
+    def __init__(self, robot: str, t: float, reason: str):
+        self.robot, self.t, self.reason = robot, float(t), reason
+        super().__init__(f"{robot}: the open-loop simulation failed at t = {t:.6g} s: {reason}")
+
+
+class WriterUnavailableError(CoordspaceError, RuntimeError):
+    """The movie writer a file's suffix needs is not installed.
+
+    Attributes:
+        writer: The writer, e.g. ``"ffmpeg"``.
+        path: The file that was to be written.
+    """
+
+    def __init__(self, writer: str, path: str | Path):
+        self.writer = writer
+        self.path = str(path)
+        super().__init__(f"{self.path}: writing {Path(path).suffix} needs {writer}, which is not "
+                         f"installed: install {writer} or save as .gif (Pillow)")

@@ -226,12 +226,12 @@ def test_inputs_are_converted():
 @pytest.mark.parametrize(
     ("points1", "radii1", "message"),
     [
-        (np.zeros((4, 1, 2)), np.zeros(0), "points{robot} .* with n ≥ 1 links"),
-        (np.zeros((4, 3, 3)), np.zeros(2), r"points{robot} must have shape \(R, n \+ 1, 2\)"),
-        (np.zeros((4, 3)), np.zeros(2), "points{robot} must have shape"),
-        (np.zeros((4, 3, 2)), np.zeros(3), r"radii{robot} must have shape \(2,\)"),
-        (np.full((4, 3, 2), np.nan), np.zeros(2), "points{robot} must be finite"),
-        (np.zeros((4, 3, 2)), np.array([0.1, -0.1]), "radii{robot} must be finite and ≥ 0"),
+        (np.zeros((4, 1, 2)), np.zeros(0), "points{robot}: .* with n ≥ 1 links"),
+        (np.zeros((4, 3, 3)), np.zeros(2), r"points{robot}: must have shape \(R, n \+ 1, 2\)"),
+        (np.zeros((4, 3)), np.zeros(2), "points{robot}: must have shape"),
+        (np.zeros((4, 3, 2)), np.zeros(3), r"radii{robot}: must have shape \(2,\)"),
+        (np.full((4, 3, 2), np.nan), np.zeros(2), "points{robot}: must be finite"),
+        (np.zeros((4, 3, 2)), np.array([0.1, -0.1]), "radii{robot}: must be finite and ≥ 0"),
     ],
 )
 def test_invalid_inputs_raise(points1, radii1, message):

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coordspace.exceptions import CoordspaceError, ModelError
+from coordspace.exceptions import ModelError, RegionGridError
 from coordspace.geometry.intersection import intersection_numerators
 from coordspace.robots.arm import check_link_count
 from coordspace.scenario import Scenario
@@ -33,17 +33,6 @@ __all__ = [
 ]
 
 
-class RegionGridError(CoordspaceError, ValueError):
-    """Two region masks are on different grids.
-
-    Attributes:
-        shapes: The two mask shapes (R1, R2).
-    """
-
-    def __init__(self, first: tuple[int, int], second: tuple[int, int]):
-        self.shapes = (first, second)
-        super().__init__(f"regions are on different grids: {first} and {second}; "
-                         "compute both at the same resolution")
 
 
 @dataclass(frozen=True)

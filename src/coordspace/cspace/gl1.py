@@ -51,7 +51,7 @@ from coordspace.cspace.gl1_curves import (
     index_polynomials,
     quadratic_roots,
 )
-from coordspace.exceptions import CoordspaceError, ModelError
+from coordspace.exceptions import AnalyticMethodError, ModelError
 from coordspace.paths.pieces import Line
 from coordspace.scenario import Scenario
 
@@ -68,20 +68,6 @@ __all__ = [
 _CHUNK = 1 << 21  # elements per rasterisation chunk
 
 
-class AnalyticMethodError(CoordspaceError, ValueError):
-    """GL1 cannot be applied to this scenario (an arm or a path of the wrong kind).
-
-    Attributes:
-        robot: Name of the robot.
-        field: What is wrong, e.g. ``path.pieces[1]``.
-        value: The offending value.
-        expected: What GL1 needs.
-    """
-
-    def __init__(self, robot: str, field: str, value: object, expected: str):
-        self.robot, self.value, self.expected = robot, value, expected
-        self.field = field
-        super().__init__(f"{robot}: {field} is {value!r}: {expected}")
 
 
 @dataclass(frozen=True)

@@ -31,6 +31,8 @@ from typing import Literal
 
 import numpy as np
 
+from coordspace.exceptions import ModelError
+
 __all__ = ["BoundaryCurve", "boundary_curves", "index_polynomials", "quadratic_roots"]
 
 Kind = Literal["u=0", "u=1", "v=0", "v=1"]
@@ -71,9 +73,9 @@ class BoundaryCurve:
                           F: float = 0.0) -> BoundaryCurve:
         """The curve value = F x² + A x + B + E / (C x + D); F must be 0 when C ≠ 0."""
         if C == 0 and D == 0:
-            raise ValueError("C and D must not both be 0")
+            raise ModelError("C, D", (C, D), "must not both be 0")
         if C != 0 and F != 0:
-            raise ValueError(f"F must be 0 when C ≠ 0, got F = {F!r}, C = {C!r}")
+            raise ModelError("F", F, f"must be 0 when C ≠ 0 (C = {C!r})")
         num = (-(B * D + E), -(A * D + B * C), -(A * C + F * D))
         return cls(kind, solved_for, num, (D, C), s1_range, s2_range)
 

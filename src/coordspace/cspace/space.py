@@ -210,7 +210,7 @@ class CoordinationSpace:
         s1 = np.atleast_1d(np.asarray(s1, dtype=float))
         s2 = np.atleast_1d(np.asarray(s2, dtype=float))
         if s1.shape != s2.shape or s1.ndim != 1:
-            raise ValueError(f"s1 and s2 must have the same shape (N,), got {s1.shape}, {s2.shape}")
+            raise ModelError("s1, s2", (s1.shape, s2.shape), "must have the same shape (N,)")
         d, pair = capsule_distance_pairs(self.points(0, s1), self.radii[0],
                                          self.points(1, s2), self.radii[1])
         n2 = self.n_links[1]

@@ -28,6 +28,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
+from coordspace.exceptions import ModelError
 from coordspace.geometry.segments import PARALLEL_TOLERANCE, TINY_LENGTH_SQUARED
 
 __all__ = ["GridDistance", "capsule_distance_grid", "capsule_distance_grid_3d"]
@@ -53,25 +54,23 @@ def _validated(points: np.ndarray, radii: np.ndarray, dim: int, robot: int):
     points = np.ascontiguousarray(points, dtype=np.float64)
     radii = np.ascontiguousarray(radii, dtype=np.float64)
     if points.ndim != 3 or points.shape[1] < 2 or points.shape[2] != dim:
-        raise ValueError(
-            f"points{robot} must have shape (R, n + 1, {dim}) with n ≥ 1 links, got {points.shape}"
-        )
+        raise ModelError(f"points{robot}", points.shape,
+                         f"must have shape (R, n + 1, {dim}) with n ≥ 1 links")
     n_links = points.shape[1] - 1
     if radii.shape != (n_links,):
-        raise ValueError(
-            f"radii{robot} must have shape ({n_links},) for {n_links} links, got {radii.shape}"
-        )
+        raise ModelError(f"radii{robot}", radii.shape,
+                         f"must have shape ({n_links},) for {n_links} links")
     if not np.all(np.isfinite(points)):
-        raise ValueError(f"points{robot} must be finite")
+        raise ModelError(f"points{robot}", points, "must be finite")
     if not np.all(np.isfinite(radii) & (radii >= 0.0)):
-        raise ValueError(f"radii{robot} must be finite and ≥ 0 [m], got {radii}")
+        raise ModelError(f"radii{robot}", radii, "must be finite and ≥ 0 [m]")
     return points, radii
 
 
 def _grid(points1, radii1, points2, radii2, kernel) -> GridDistance:
     n_links = (points1.shape[1] - 1) * (points2.shape[1] - 1)
     if n_links > np.iinfo(np.int32).max:
-        raise ValueError(f"too many link pairs for an int32 index: {n_links}")
+        raise ModelError("link pairs", n_links, "must fit an int32 index")
     distance = np.empty((points1.shape[0], points2.shape[0]))
     pair = np.empty((points1.shape[0], points2.shape[0]), dtype=np.int32)
     if distance.size:
@@ -105,7 +104,7 @@ def capsule_distance_grid(
         The distances [m], shape (R1, R2), and the closest link pairs.
 
     Raises:
-        ValueError: On wrong shapes, non-finite points or negative radii.
+        ModelError: On wrong shapes, non-finite points or negative radii (a ValueError).
     """
     points1, radii1 = _validated(points1, radii1, 2, 1)
     points2, radii2 = _validated(points2, radii2, 2, 2)
@@ -127,7 +126,7 @@ def capsule_distance_grid_3d(
         The distances [m], shape (R1, R2), and the closest link pairs.
 
     Raises:
-        ValueError: On wrong shapes, non-finite points or negative radii.
+        ModelError: On wrong shapes, non-finite points or negative radii (a ValueError).
     """
     points1, radii1 = _validated(points1, radii1, 3, 1)
     points2, radii2 = _validated(points2, radii2, 3, 2)

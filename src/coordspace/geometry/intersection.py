@@ -24,6 +24,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from coordspace.exceptions import ModelError
+
 __all__ = [
     "IntersectionIndices",
     "intersection_indices",
@@ -58,7 +60,7 @@ def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def _as_segments(*points: np.ndarray) -> list[np.ndarray]:
     arrays = np.broadcast_arrays(*(np.asarray(p, dtype=float) for p in points))
     if arrays[0].ndim < 1 or arrays[0].shape[-1] != 2:
-        raise ValueError(f"points must have shape (..., 2), got {arrays[0].shape}")
+        raise ModelError("points", arrays[0].shape, "must have shape (..., 2)")
     return arrays
 
 
@@ -90,7 +92,7 @@ def intersection_indices(
         axis.
 
     Raises:
-        ValueError: When the points are not of shape (..., 2).
+        ModelError: When the points are not of shape (..., 2) (a ValueError).
     """
     num_u, num_v, det = intersection_numerators(*_as_segments(p1, q1, p2, q2))
     parallel = det == 0.0
@@ -122,7 +124,7 @@ def segments_intersect(
         Boolean array of the broadcast shape without the last axis.
 
     Raises:
-        ValueError: When the points are not of shape (..., 2).
+        ModelError: When the points are not of shape (..., 2) (a ValueError).
     """
     p1, q1, p2, q2 = _as_segments(p1, q1, p2, q2)
     d1, d2, w = q1 - p1, q2 - p2, p2 - p1

@@ -11,6 +11,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from coordspace.exceptions import ModelError
 from coordspace.geometry.grid import GridDistance, _validated
 from coordspace.geometry.segments import _closest_2d
 
@@ -71,9 +72,8 @@ def capsule_distance_pairs(
     points1, radii1 = _validated(points1, radii1, 2, 1)
     points2, radii2 = _validated(points2, radii2, 2, 2)
     if points1.shape[0] != points2.shape[0]:
-        raise ValueError(
-            f"points1 and points2 must hold the same number of samples, got "
-            f"{points1.shape[0]} and {points2.shape[0]}")
+        raise ModelError("points1, points2", (points1.shape[0], points2.shape[0]),
+                         "must hold the same number of samples")
     distance = np.empty(points1.shape[0])
     pair = np.empty(points1.shape[0], dtype=np.int32)
     if distance.size:

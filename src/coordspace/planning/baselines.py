@@ -14,7 +14,7 @@ from numba import njit
 
 from coordspace.cspace import FREE, CoordinationMap, clearance_along
 from coordspace.cspace.space import CoordinationSpace
-from coordspace.exceptions import CoordspaceError
+from coordspace.exceptions import CoordspaceError, DelayError, PlanningError
 from coordspace.planning.motion import MotionCurve
 from coordspace.planning.solo import SoloMotion
 from coordspace.timing import CoordinationCurve
@@ -34,7 +34,8 @@ def least_delay(space: CoordinationSpace, solos: tuple[SoloMotion, SoloMotion],
         The delayed motion pair as a :class:`MotionCurve` and its certified clearance.
 
     Raises:
-        CoordspaceError: No delay up to the leader's arrival keeps them clear.
+        DelayError: No delay up to the leader's arrival keeps them clear, or none that does
+            can be certified.
     """
     d0 = space.safety_margin
     follower = 1 - leader
@@ -51,8 +52,7 @@ def least_delay(space: CoordinationSpace, solos: tuple[SoloMotion, SoloMotion],
     delays = np.linspace(0.0, solos[leader].duration, steps)
     first = next((d for d in delays if sampled_clear(d)), None)
     if first is None:
-        raise CoordspaceError(f"no start delay of robot {follower + 1} keeps the solo motions "
-                              f"clear (robot {leader + 1} cannot pass first)")
+        raise DelayError(leader, float(delays[-1]), certified=False)
     lo, hi = max(0.0, first - delays[1]), first
     if hi > 0:
         for _ in range(25):
@@ -65,7 +65,7 @@ def least_delay(space: CoordinationSpace, solos: tuple[SoloMotion, SoloMotion],
         if cl.is_clear(d0):
             return curve, cl
         delay = delay * 1.02 + 1e-3 * solos[leader].duration
-    raise CoordspaceError(f"could not certify a delay of robot {follower + 1}")
+    raise DelayError(leader, delay, certified=True)
 
 
 @njit(cache=True)
@@ -96,6 +96,9 @@ def diagram_path(cmap: CoordinationMap) -> np.ndarray:
 
     Steps go to a neighbouring free cell right, up or diagonally (through a shared corner,
     which both closed cells certify).
+
+    Raises:
+        PlanningError: The certified-free cells hold no such path.
     """
     free = cmap.certificate.status == FREE
     dmap = cmap.distance_map
@@ -103,7 +106,8 @@ def diagram_path(cmap: CoordinationMap) -> np.ndarray:
     cost, step = _shortest(free, h1, h2)
     n1, n2 = free.shape
     if not np.isfinite(cost[n1 - 1, n2 - 1]):
-        raise CoordspaceError("no monotone path through certified-free cells")
+        raise PlanningError("coordination diagram", "no monotone path through certified-free "
+                            f"cells of the {n1} × {n2} map")
     i, j, cells = n1 - 1, n2 - 1, []
     while True:
         cells.append((i, j))

@@ -64,7 +64,7 @@ def inverse_kinematics(arm: PlanarArm, point: np.ndarray, elbow: str) -> np.ndar
     single = point.ndim == 1
     pts = point[None, :] if single else point
     if pts.ndim != 2 or pts.shape[1] != 2:
-        raise ValueError(f"point must have shape (N, 2) or (2,), got {point.shape}")
+        raise ModelError("point", point.shape, "must have shape (N, 2) or (2,)")
     local = to_base_frame(arm, pts)
     l1, l2 = arm.lengths
     r2 = local[:, 0] ** 2 + local[:, 1] ** 2

@@ -16,6 +16,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from coordspace.exceptions import ModelError
+
 if TYPE_CHECKING:
     from coordspace.robots.arm import PlanarArm
 
@@ -27,9 +29,7 @@ def _as_configurations(arm: PlanarArm, q: np.ndarray, name: str = "q") -> tuple[
     single = q.ndim == 1
     q2 = q[None, :] if single else q
     if q2.ndim != 2 or q2.shape[1] != arm.n_joints:
-        raise ValueError(
-            f"{name} must have shape (N, {arm.n_joints}) or ({arm.n_joints},), got {q.shape}"
-        )
+        raise ModelError(name, q.shape, f"must have shape (N, {arm.n_joints}) or ({arm.n_joints},)")
     return q2, single
 
 

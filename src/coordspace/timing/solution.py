@@ -27,29 +27,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from coordspace.exceptions import CoordspaceError
+from coordspace.exceptions import InfeasibleError
 
 __all__ = ["InfeasibleError", "PhaseSolution", "stage_durations", "stage_times"]
 
 
-class InfeasibleError(CoordspaceError):
-    """No motion along the curve satisfies the limits.
-
-    Attributes:
-        sigma: Curve parameter where it fails.
-        s1: Robot 1's path parameter there.
-        s2: Robot 2's path parameter there.
-        constraint: The constraint that cannot be met, e.g. "torque of joint 2 of robot 1".
-    """
-
-    def __init__(self, message: str, sigma: float, s1: float, s2: float, constraint: str):
-        self.sigma = float(sigma)
-        self.s1 = float(s1)
-        self.s2 = float(s2)
-        self.constraint = constraint
-        super().__init__(
-            f"no feasible motion along the curve at σ = {self.sigma:.6g} (s1 = {self.s1:.6g}, "
-            f"s2 = {self.s2:.6g}): {constraint}: {message}")
 
 
 def stage_durations(sigma: np.ndarray, x: np.ndarray,

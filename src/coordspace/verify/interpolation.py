@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from coordspace.exceptions import ModelError
 from coordspace.verify.plan_file import RobotSamples
 
 __all__ = ["DenseMotion", "dense_motion", "velocity_extrema"]
@@ -69,7 +70,7 @@ def dense_motion(t: np.ndarray, robot: RobotSamples, per_interval: int = 16) -> 
         The motion at (N − 1) · per_interval + 1 instants, the samples included.
     """
     if per_interval < 1:
-        raise ValueError(f"per_interval must be ≥ 1, got {per_interval}")
+        raise ModelError("per_interval", per_interval, "must be ≥ 1")
     h = np.diff(t)[:, None, None]
     theta = (np.arange(per_interval) / per_interval)[None, :, None]
     q, dq = _hermite(robot.q[:-1, None], robot.dq[:-1, None], robot.q[1:, None],

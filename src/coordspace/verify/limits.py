@@ -53,6 +53,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from coordspace.exceptions import ModelError
 from coordspace.robots.arm import PlanarArm
 from coordspace.scenario import RobotTask
 from coordspace.verify.interpolation import DenseMotion, dense_motion, velocity_extrema
@@ -151,7 +152,7 @@ class LimitAudit:
     def by_kind(self, kind: str) -> LimitRatio | None:
         """The result for ``kind``, or None when the scenario sets no such limit."""
         if kind not in LIMIT_KINDS:
-            raise ValueError(f"kind must be one of {', '.join(LIMIT_KINDS)}, got {kind!r}")
+            raise ModelError("kind", kind, f"must be one of {', '.join(LIMIT_KINDS)}")
         return next((r for r in self.ratios if r.kind == kind), None)
 
     @property

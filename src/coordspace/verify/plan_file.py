@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from coordspace.exceptions import CoordspaceError
+from coordspace.exceptions import PlanFileError
 from coordspace.io.exports import csv_header
 from coordspace.io.plan_folder import check_manifest
 from coordspace.io.scenario_file import load_scenario
@@ -26,30 +26,6 @@ __all__ = ["PlanFileError", "PlannedMotion", "RobotSamples", "load_plan", "read_
 _QUANTITIES = ("q", "dq", "ddq", "tau")
 
 
-class PlanFileError(CoordspaceError, ValueError):
-    """A plan folder or one of its files is missing or malformed.
-
-    Attributes:
-        path: The file (or folder) at fault.
-        problem: What is wrong and what would be valid.
-        line: 1-based line of the file, or None.
-        column: 1-based column (CSV field) of the file, or None.
-        column_name: Name of that CSV column (e.g. ``r2_q1``), or None.
-    """
-
-    def __init__(self, path: str | Path, problem: str, line: int | None = None,
-                 column: int | None = None, column_name: str | None = None):
-        self.path = str(path)
-        self.problem = problem
-        self.line = line
-        self.column = column
-        self.column_name = column_name
-        where = ""
-        if line is not None:
-            where = f", line {line}"
-            if column is not None:
-                where += f", column {column}" + (f" ({column_name})" if column_name else "")
-        super().__init__(f"{self.path}{where}: {problem}")
 
 
 @dataclass(frozen=True)

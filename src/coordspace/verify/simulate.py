@@ -65,7 +65,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from coordspace.exceptions import CoordspaceError, ModelError
+from coordspace.exceptions import ModelError, SimulationError
 from coordspace.robots.arm import PlanarArm
 from coordspace.verify import open_loop
 from coordspace.verify.path_distance import distance_to_path
@@ -93,18 +93,6 @@ DRIFT_WINDOW = 0.5
 ENGINES = ("compiled", "scipy")
 
 
-class SimulationError(CoordspaceError):
-    """The forward-dynamics integration failed.
-
-    Attributes:
-        robot: Name of the robot.
-        t: Instant [s] where the integrator stopped.
-        reason: The integrator's message.
-    """
-
-    def __init__(self, robot: str, t: float, reason: str):
-        self.robot, self.t, self.reason = robot, float(t), reason
-        super().__init__(f"{robot}: the open-loop simulation failed at t = {t:.6g} s: {reason}")
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from coordspace.budget import DEFAULT_BUDGET, Budget
-from coordspace.exceptions import CoordspaceError, ModelError
+from coordspace.exceptions import ModelError, WriterUnavailableError
 
 __all__ = [
     "GIF_MIN_CENTISECONDS",
@@ -31,19 +31,6 @@ GIF_MIN_CENTISECONDS = 2
 """Shortest GIF frame [cs] written: browsers show frames of 0 or 1 cs for 10 cs."""
 
 
-class WriterUnavailableError(CoordspaceError, RuntimeError):
-    """The movie writer a file's suffix needs is not installed.
-
-    Attributes:
-        writer: The writer, e.g. ``"ffmpeg"``.
-        path: The file that was to be written.
-    """
-
-    def __init__(self, writer: str, path: str | Path):
-        self.writer = writer
-        self.path = str(path)
-        super().__init__(f"{self.path}: writing {Path(path).suffix} needs {writer}, which is not "
-                         f"installed: install {writer} or save as .gif (Pillow)")
 
 
 def frame_interval(suffix: str, fps: float) -> float:
