@@ -18,12 +18,17 @@ import sys
 import tempfile
 import textwrap
 import time
+from pathlib import Path
 
 import numpy as np
 
 from coordspace.cspace import CoordinationSpace
 from coordspace.geometry.grid import capsule_distance_grid
-from coordspace.geometry.reference import capsule_distance_grid_numpy
+
+# the plain-numpy peer is the tests' oracle, kept under tests/
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "geometry"))
+from reference import capsule_distance_grid_numpy
+
 from coordspace.io import demo_scenario_path, load_scenario
 
 TARGET_POINTS_PER_S = 150e6

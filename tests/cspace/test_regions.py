@@ -16,7 +16,6 @@ from coordspace.cspace import (
     monotone_path,
     require_monotone_path,
 )
-from coordspace.cspace.prune import pruned_collision_region
 from coordspace.exceptions import EndpointCollisionError, NoCoordinationError
 from coordspace.io import demo_scenario_path, load_scenario
 
@@ -111,12 +110,3 @@ def test_start_in_collision_names_the_links():
     assert err.where in ("start", "goal")
     assert "robot 1 (left)" in str(err) and "robot 2 (right)" in str(err)
     assert "less than the safety margin 200 mm" in str(err)
-
-
-def test_pruned_region_equals_the_full_map():
-    sc = load_scenario(demo_scenario_path())
-    space = CoordinationSpace(sc)
-    pruned = pruned_collision_region(space, resolution=401, block=16)
-    full = space.distance_map(401)
-    assert np.array_equal(pruned.collision, full.collision)
-    assert pruned.evaluated_fraction < 0.5

@@ -7,9 +7,9 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+from reference import capsule_distance_grid_numpy
 
 from coordspace.geometry.grid import GridDistance, capsule_distance_grid, capsule_distance_grid_3d
-from coordspace.geometry.reference import capsule_distance_grid_numpy
 from coordspace.geometry.segments import capsule_distance_2d, capsule_distance_3d
 
 TOL = 1e-12  # [m]

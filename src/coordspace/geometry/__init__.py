@@ -9,7 +9,6 @@ from coordspace.geometry.intersection import (
     intersection_indices,
     segments_intersect,
 )
-from coordspace.geometry.reference import capsule_distance_grid_numpy
 from coordspace.geometry.segments import (
     SegmentClosest,
     capsule_distance_2d,
@@ -29,7 +28,6 @@ __all__ = [
     "capsule_distance_3d",
     "capsule_distance_grid",
     "capsule_distance_grid_3d",
-    "capsule_distance_grid_numpy",
     "intersection_indices",
     "point_segment_distance",
     "segment_closest_2d",

@@ -212,14 +212,6 @@ class PlanarArm:
         total = float(lengths.sum())
         return max(0.0, 2 * float(lengths.max()) - total), total
 
-    def with_gravity(self, gravity: float) -> PlanarArm:
-        """A copy of this arm with another gravity [m/s²] along −y."""
-        return _replace(self, gravity=gravity)
-
-    def with_name(self, name: str) -> PlanarArm:
-        """A copy of this arm with another name."""
-        return _replace(self, name=name)
-
     # ----------------------------------------------------------------- kinematics
     def forward_kinematics(self, q: np.ndarray) -> np.ndarray:
         """Positions of every joint point: base, elbow(s), end effector.
@@ -306,12 +298,6 @@ class PlanarArm:
         bias = self.inverse_dynamics(q, dq, np.zeros_like(q))
         rhs = np.asarray(tau, dtype=float) - bias
         return np.linalg.solve(self.mass_matrix(q), rhs[..., None])[..., 0]
-
-
-def _replace(arm: PlanarArm, **changes) -> PlanarArm:
-    import dataclasses
-
-    return dataclasses.replace(arm, **changes)
 
 
 def check_link_count(arm: PlanarArm, n: int, what: str) -> None:

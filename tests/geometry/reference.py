@@ -1,4 +1,4 @@
-"""Plain-numpy capsule distance grid: the reference for tests and the benchmark's peer.
+"""Plain-numpy capsule distance grid: the test oracle of the kernels and the benchmark's peer.
 
 Same contract as :func:`coordspace.geometry.grid.capsule_distance_grid`, written as one
 would with numpy broadcasting and no compiler: Ericson's closest-point scheme (*Real-Time
