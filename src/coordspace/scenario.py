@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from coordspace.defaults import GRIDPOINTS
 from coordspace.exceptions import ModelError
 from coordspace.paths.blends import BlendedPath
 from coordspace.paths.cartesian import CartesianPath
@@ -77,7 +78,7 @@ class Coordination:
 
     curve: str | None = None
     method: str = "auto"
-    gridpoints: int = 1000
+    gridpoints: int = GRIDPOINTS
     start_speed: float = 0.0
     end_speed: float = 0.0
 

@@ -15,6 +15,7 @@ from coordspace.cspace.regions import (
     monotone_path,
 )
 from coordspace.cspace.space import CoordinationSpace, DistanceMap, check_resolution
+from coordspace.defaults import MAP_RESOLUTION
 from coordspace.scenario import Scenario
 
 __all__ = [
@@ -173,7 +174,7 @@ class CoordinationMap:
 
 def map_coordination_space(
     scenario: Scenario,
-    resolution: int = 400,
+    resolution: int = MAP_RESOLUTION,
     tolerance: float = 1e-3,
     progress=None,
     budget: Budget = DEFAULT_BUDGET,

@@ -12,6 +12,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from coordspace.cspace.space import CoordinationSpace
+from coordspace.defaults import REFINE_GRIDPOINTS
 from coordspace.exceptions import CoordspaceError
 from coordspace.timing import CoordinationCurve, CoupledSystem, time_scale
 from coordspace.timing.reachability import solve_reachability
@@ -22,7 +23,7 @@ __all__ = ["fast_duration", "refine_curve"]
 _NORMAL = np.array([1.0, -1.0]) / np.sqrt(2.0)
 
 
-def fast_duration(scenario, curve, gridpoints: int = 150) -> float:
+def fast_duration(scenario, curve, gridpoints: int = REFINE_GRIDPOINTS) -> float:
     """The discretised minimum time along ``curve`` [s] (inf when infeasible)."""
     try:
         system = CoupledSystem(scenario, curve)
@@ -49,7 +50,7 @@ def refine_curve(
     curve: CoordinationCurve,
     controls: int = 8,
     evaluations: int = 120,
-    gridpoints: int = 150,
+    gridpoints: int = REFINE_GRIDPOINTS,
     clearance_slack: float = 1e-3,
 ) -> tuple[CoordinationCurve, float]:
     """A locally faster curve near ``curve`` and its discretised duration.
