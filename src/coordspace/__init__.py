@@ -5,6 +5,7 @@ The public API is flat: ``from coordspace import PlanarArm, CartesianPath, load_
 
 from coordspace._version import __version__
 from coordspace.cspace import CoordinationSpace, clearance_along, map_coordination_space
+from coordspace.curves import CoordinationCurve, Curve, as_curve
 from coordspace.exceptions import (
     CoordspaceError,
     CurveCollisionError,
@@ -33,7 +34,7 @@ from coordspace.paths import (
 from coordspace.planning import PlanResult, plan
 from coordspace.robots import Link, PlanarArm, scara
 from coordspace.scenario import Coordination, RobotTask, Scenario
-from coordspace.timing import CoordinationCurve, InfeasibleError, Trajectory, time_scale
+from coordspace.timing import InfeasibleError, Trajectory, time_scale
 from coordspace.verify import verify_plan
 
 __all__ = [
@@ -44,6 +45,7 @@ __all__ = [
     "CoordinationCurve",
     "CoordinationSpace",
     "CoordspaceError",
+    "Curve",
     "CurveCollisionError",
     "CurveError",
     "EndpointCollisionError",
@@ -68,6 +70,7 @@ __all__ = [
     "Trajectory",
     "UnreachableError",
     "__version__",
+    "as_curve",
     "clearance_along",
     "demo_scenario_path",
     "load_scenario",

@@ -24,7 +24,7 @@ def plan_lines(outcome) -> list[str]:
     trajectory, audit = outcome.trajectory, outcome.audit
     saturation, clearance = outcome.saturation, outcome.clearance
     return [
-        f"plan along {trajectory.curve}: duration {trajectory.duration:.6f} s "
+        f"plan along {trajectory.curve.label}: duration {trajectory.duration:.6f} s "
         f"(method {trajectory.method}, {len(trajectory.t)} knots)",
         f"  clearance along the curve: certified ≥ {clearance.lower_bound * 1000:.2f} mm "
         f"(smallest sampled {clearance.sampled_minimum * 1000:.2f} mm at s1 = "

@@ -8,10 +8,10 @@ import dataclasses
 import numpy as np
 import pytest
 
+from coordspace.curves import CoordinationCurve
 from coordspace.exceptions import ModelError
 from coordspace.io import demo_scenario_path, load_scenario
 from coordspace.timing.constraints import linear_constraints, velocity_bound
-from coordspace.timing.curve import CoordinationCurve
 from coordspace.timing.dynamic_programming import solve_dynamic_programming
 from coordspace.timing.integration import solve_integration
 from coordspace.timing.solution import InfeasibleError

@@ -14,10 +14,10 @@ from toppra.algorithm import TOPPRA
 from toppra.constraint import JointTorqueConstraint, LinearConstraint
 from toppra.interpolator import AbstractGeometricPath
 
+from coordspace.curves import CoordinationCurve
 from coordspace.exceptions import ModelError
 from coordspace.io import demo_scenario_path, load_scenario
 from coordspace.timing.constraints import LinearConstraints, linear_constraints
-from coordspace.timing.curve import CoordinationCurve
 from coordspace.timing.reachability import solve_reachability
 from coordspace.timing.solution import InfeasibleError, stage_times
 from coordspace.timing.system import CoupledSystem

@@ -21,12 +21,12 @@ On a monotone curve between two samples, :math:`d \ge (d_k + d_{k+1} - L_1 Δs_1
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from coordspace.cspace.space import CoordinationSpace, DistanceMap
+from coordspace.curves import Curve, as_curve
 from coordspace.exceptions import ModelError
 
 __all__ = [
@@ -215,7 +215,7 @@ class CurveClearance:
 
 def clearance_along(
     space: CoordinationSpace,
-    curve: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
+    curve: Curve | object,
     tolerance: float = 1e-5,
     samples: int = 257,
     max_evaluations: int = 2_000_000,
@@ -224,7 +224,10 @@ def clearance_along(
 
     Args:
         space: The coordination space.
-        curve: σ ↦ (s1(σ), s2(σ)) for σ arrays in [0, 1], both non-decreasing in σ.
+        curve: The curve, both coordinates non-decreasing in σ: a
+            :class:`~coordspace.curves.Curve`, or what :func:`~coordspace.curves.as_curve`
+            accepts (an expression of s1, (K, 2) points, a function σ ↦ (s1(σ), s2(σ)) on
+            σ arrays in [0, 1]).
         tolerance: Refine until the bound is within this of the sampled minimum [m].
         samples: Initial number of samples.
         max_evaluations: Budget of distance evaluations.
@@ -233,9 +236,11 @@ def clearance_along(
         ModelError: The sampled curve decreases or leaves the unit square.
     """
     sigma = np.linspace(0.0, 1.0, samples)
+    curve = as_curve(curve)
 
     def evaluate(sig):
-        s1, s2 = (np.asarray(v, dtype=float) * np.ones_like(sig) for v in curve(sig))
+        smp = curve.evaluate(sig)
+        s1, s2 = (np.asarray(v, dtype=float) * np.ones_like(sig) for v in (smp.s1, smp.s2))
         if np.any((s1 < 0) | (s1 > 1) | (s2 < 0) | (s2 > 1)):
             raise ModelError("curve", "leaves the unit square", "must stay in [0, 1]²")
         return s1, s2, space.distance(s1, s2)

@@ -129,7 +129,7 @@ def summary(trajectory, audit, saturation, clearance=None, **extra) -> dict:
         "method_requested": trajectory.solution.info.get("method_requested",
                                                           trajectory.method),
         "time_stretch": trajectory.solution.info.get("time_stretch", 1.0),
-        "curve": trajectory.curve,
+        "curve": trajectory.curve.label,
         "min_clearance_m": None if clearance is None else clearance.lower_bound,
         "sampled_min_clearance_m": None if clearance is None else clearance.sampled_minimum,
         "max_torque_ratio": audit.max_torque_ratio,

@@ -456,7 +456,7 @@ def scenario_from_dict(data: object, source: str | None = None) -> Scenario:
         if curve == "auto":
             curve = None
         if curve is not None:
-            from coordspace.timing.curve import CoordinationCurve
+            from coordspace.curves import CoordinationCurve
 
             try:
                 CoordinationCurve.from_expression(curve, "coordination.curve")

@@ -14,40 +14,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from coordspace.curves.solo import SoloCurve
 from coordspace.scenario import Scenario
 from coordspace.timing import Trajectory, time_scale
-from coordspace.timing.curve import CurveSample
 
 __all__ = ["SoloCurve", "SoloMotion", "solo_durations", "solo_motions", "solo_velocity_limits"]
-
-
-@dataclass(frozen=True)
-class SoloCurve:
-    """The curve along which robot ``robot`` moves its whole path and the other one stays."""
-
-    robot: int
-
-    @property
-    def label(self) -> str:
-        """Human-readable name."""
-        return f"robot {self.robot + 1} alone"
-
-    breakpoints = np.array([0.0, 1.0])
-    corners = np.array([])
-
-    def evaluate(self, sigma) -> CurveSample:
-        """s_r = σ for the moving robot, s = 0 for the other."""
-        sigma = np.asarray(sigma, dtype=float)
-        one, zero = np.ones_like(sigma), np.zeros_like(sigma)
-        moving = (sigma.copy(), one, zero)
-        still = (zero, zero, zero)
-        a, b = (moving, still) if self.robot == 0 else (still, moving)
-        return CurveSample(a[0], b[0], a[1], b[1], a[2], b[2])
-
-    def __call__(self, sigma):
-        """(s1(σ), s2(σ))."""
-        smp = self.evaluate(sigma)
-        return smp.s1, smp.s2
 
 
 @dataclass(frozen=True)

@@ -1,8 +1,8 @@
 """Coordination curves and time scaling along them."""
 
+from coordspace.curves import CoordinationCurve, CurveSample
 from coordspace.timing.audit import AuditReport, ConstraintRatios, SaturationReport
 from coordspace.timing.constraints import LinearConstraints, linear_constraints
-from coordspace.timing.curve import CoordinationCurve, CurveSample
 from coordspace.timing.solution import InfeasibleError, PhaseSolution
 from coordspace.timing.system import CoupledSystem, SystemLimits, SystemSample
 from coordspace.timing.timescale import METHODS, time_scale, timing_grid

@@ -28,6 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from coordspace.curves import Curve
+
 __all__ = ["REST_SLOPE", "SNAP", "CornerPassage", "CurveEvents", "curve_events"]
 
 #: A robot whose ds_r/dσ is at most this where it reaches its corner counts as at rest
@@ -139,21 +141,20 @@ def _snap(sigma: float, target: float, candidates: np.ndarray, s_at: np.ndarray,
     return float(candidates[ok][np.argmin(gap[ok])])
 
 
-def curve_events(curve, paths) -> CurveEvents:
+def curve_events(curve: Curve, paths) -> CurveEvents:
     """The breakpoints, stops and path passages of ``curve`` for two joint paths.
 
     Args:
-        curve: A coordination curve: ``evaluate(σ)`` gives s1, s2 and their σ-derivatives;
-            optional ``breakpoints`` and ``corners`` (σ arrays).
+        curve: The coordination curve (its ``evaluate``, ``breakpoints`` and ``corners``).
         paths: Robot 1's and robot 2's joint paths (``breakpoints``, ``corners`` in s).
 
     Returns:
         The :class:`CurveEvents`.
     """
     own = np.unique(np.clip(np.concatenate((
-        [0.0, 1.0], np.asarray(getattr(curve, "breakpoints", ()), dtype=float),
-        np.asarray(getattr(curve, "corners", ()), dtype=float))), 0.0, 1.0))
-    stops = [float(c) for c in np.asarray(getattr(curve, "corners", ()), dtype=float)
+        [0.0, 1.0], np.asarray(curve.breakpoints, dtype=float),
+        np.asarray(curve.corners, dtype=float))), 0.0, 1.0))
+    stops = [float(c) for c in np.asarray(curve.corners, dtype=float)
              if 0.0 < c < 1.0]
     points = list(own)
     passages: list[CornerPassage] = []

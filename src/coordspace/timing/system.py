@@ -29,7 +29,8 @@ from functools import cached_property
 
 import numpy as np
 
-from coordspace.exceptions import ModelError
+from coordspace.curves import Curve
+from coordspace.exceptions import CurveError, ModelError
 from coordspace.robots.dynamics import coefficients
 from coordspace.scenario import Scenario
 from coordspace.timing.stops import CurveEvents, curve_events
@@ -147,15 +148,24 @@ class CoupledSystem:
 
     Args:
         scenario: The scenario (its joint paths give θ(s), θ'(s), θ''(s)).
-        curve: Any object with ``evaluate(sigma)`` returning s1, s2, ds1, ds2, dds1, dds2
-            (a :class:`~coordspace.timing.curve.CoordinationCurve`).
+        curve: The coordination curve, a :class:`~coordspace.curves.Curve` (its exact
+            σ-derivatives, breakpoints and corners are used; turn an expression or points
+            into one with :func:`~coordspace.curves.as_curve`).
+
+    Raises:
+        CurveError: ``curve`` is not a :class:`~coordspace.curves.Curve`.
 
     Its :attr:`breakpoints` and :attr:`stops` (see :mod:`~coordspace.timing.stops`) are the
     one place that decides where the coefficients may jump and where σ̇ must be 0; every
     time-scaling method and the audit use them.
     """
 
-    def __init__(self, scenario: Scenario, curve):
+    def __init__(self, scenario: Scenario, curve: Curve):
+        if not isinstance(curve, Curve):
+            raise CurveError("curve", type(curve).__name__,
+                             "must be a Curve (evaluate, breakpoints, corners, label); "
+                             "coordspace.curves.as_curve turns an expression or points into "
+                             "one")
         self.scenario = scenario
         self.curve = curve
         self.paths = scenario.joint_paths

@@ -169,7 +169,7 @@ def time_scale(
 
     Args:
         scenario: The scenario (arms, paths, limits).
-        curve: A :class:`~coordspace.timing.curve.CoordinationCurve`.
+        curve: The coordination curve (a :class:`~coordspace.curves.Curve`).
         method: ``"reachability"`` (TOPP-RA), ``"integration"`` (exact bang-bang),
             ``"dynamic_programming"`` (the paper's method) or ``"auto"`` (see the module
             notes: the exact integration, or reachability where the curve stands still at
@@ -222,7 +222,7 @@ def time_scale(
             if (trajectory is None or not trajectory.audit().passed
                     or (fallback.audit().passed and fallback.duration < trajectory.duration)):
                 note = f"integration {' '.join(failure.split())[:200]}; used {other}"
-                logger.warning("time scaling along %s: %s", getattr(curve, "label", curve),
+                logger.warning("time scaling along %s: %s", curve.label,
                                note)
                 fallback.solution.info["fallback"] = note
                 trajectory = fallback

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from coordspace.curves import Curve
 from coordspace.exceptions import ModelError
 from coordspace.timing.audit import (
     AuditReport,
@@ -118,13 +119,14 @@ class Trajectory:
 
     Attributes:
         method: The time-scaling method.
-        curve: Label of the coordination curve.
+        curve: The coordination curve (a :class:`~coordspace.curves.Curve`; its name is
+            ``curve.label``).
         solution: The phase-plane solution (knots of σ, σ̇², σ̈).
         knots: Both robots at the solution's knots.
     """
 
     method: str
-    curve: str
+    curve: Curve = field(compare=False)
     solution: PhaseSolution
     knots: TrajectorySample
     system: CoupledSystem = field(repr=False, compare=False)
@@ -146,9 +148,7 @@ class Trajectory:
         ddsigma = np.append(stage[:, 0], stage[-1, 1])
         sample = system.evaluate(solution.sigma) if knot_sample is None else knot_sample
         knots = _motion(system, t, solution.sigma, np.sqrt(x), ddsigma, sample)
-        curve = system.curve
-        label = curve.label if hasattr(curve, "label") else str(curve)
-        out = cls(solution.method, label, solution, knots, system)
+        out = cls(solution.method, system.curve, solution, knots, system)
         out._cache["right"] = sample
         return out
 

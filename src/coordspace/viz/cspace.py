@@ -3,17 +3,17 @@
 from __future__ import annotations
 
 import weakref
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 
 import numpy as np
 
+from coordspace.curves import Curve, as_curve
 from coordspace.exceptions import ModelError
 from coordspace.viz.workspace import check_glyphs, name_font, robot_label, with_fonts
 
 __all__ = ["CURVE_COLORS", "cspace_legend", "is_cspace_map", "legend_below", "plot_cspace",
            "plot_dr_space"]
 
-Curve = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 _CURVE_STYLES = ("-", "--", "-.", ":")
 CURVE_COLORS = ("tab:blue", "tab:orange", "tab:cyan", "tab:gray", "gold", "black")
 """Colours of the curves on the map, in order: none is the region's red, the shading's
@@ -22,8 +22,22 @@ green or the colours of the GL1 boundaries (:data:`coordspace.viz.boundary.KIND_
 REGION_COLOR = "tab:red"
 CONTOUR_COLOR = "darkred"
 
+#: σ samples of a drawn curve (its breakpoints are added).
+_CURVE_SAMPLES = 400
+
 # the axes holding a coordination-space legend, and where it goes
 _LEGENDS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _curve_points(curve) -> np.ndarray:
+    """(s1, s2) points to draw, shape (K, 2): an array as given, else the curve sampled."""
+    if isinstance(curve, (np.ndarray, list, tuple)):
+        return np.asarray(curve, dtype=float)
+    curve = as_curve(curve)
+    sigma = np.unique(np.concatenate((np.linspace(0.0, 1.0, _CURVE_SAMPLES),
+                                      np.clip(curve.breakpoints, 0.0, 1.0))))
+    smp = curve.evaluate(sigma)
+    return np.column_stack((smp.s1 * np.ones_like(sigma), smp.s2 * np.ones_like(sigma)))
 
 
 def _colorbar_axes(ax):
@@ -84,7 +98,7 @@ def legend_below(ax, handles=None, labels=None, ncol: int = 2, below: float = 0.
 def plot_cspace(
     dmap,
     ax=None,
-    curves: Mapping[str, Curve | np.ndarray] | None = None,
+    curves: Mapping[str, Curve | object] | None = None,
     certificate=None,
     show_distance: bool = True,
     names: tuple[str, str] | None = None,
@@ -100,7 +114,8 @@ def plot_cspace(
     Args:
         dmap: A :class:`~coordspace.cspace.DistanceMap`.
         ax: Matplotlib axes; a new figure when None.
-        curves: Label → curve, each either σ ↦ (s1, s2) or an array of (s1, s2) points (K, 2).
+        curves: Label → curve, each a :class:`~coordspace.curves.Curve`, an expression of
+            s1, a function σ ↦ (s1, s2) or an array of (s1, s2) points (K, 2), drawn as given.
         certificate: Optional :class:`~coordspace.cspace.CellCertificate`: uncertain cells are
             dotted.
         show_distance: Shade the free space by distance, with a colour bar [mm].
@@ -150,9 +165,8 @@ def plot_cspace(
                                       marker=".", alpha=0.5, linewidths=0))
             artists += ax.plot([], [], ".", color="k", alpha=0.5, ms=4,  # legible in the legend
                                label="uncertain cells (not certified either way)")
-    sigma = np.linspace(0.0, 1.0, 400)
     for k, (label, curve) in enumerate((curves or {}).items()):
-        pts = np.asarray(curve) if not callable(curve) else np.column_stack(curve(sigma))
+        pts = _curve_points(curve)
         artists += ax.plot(pts[:, 0], pts[:, 1], _CURVE_STYLES[k % 4], lw=2,
                            color=CURVE_COLORS[k % len(CURVE_COLORS)], label=label)
     artists += ax.plot([0], [0], "o", color="k", ms=7, clip_on=False, zorder=6,

@@ -92,7 +92,7 @@ def _curves(plan, trajectory) -> dict:
     if trajectory is not None:
         curve = getattr(getattr(trajectory, "system", None), "curve", None)
         if curve is not None:
-            return {str(trajectory.curve): curve}
+            return {trajectory.curve.label: curve}
     return {}
 
 
@@ -114,7 +114,7 @@ def _overview(scenario: Scenario, plan, trajectory, verification, comparison) ->
                                      for r, t in enumerate(scenario.robots))),
              ("safety margin", f"{scenario.safety_margin * 1000:g} mm")]
     if trajectory is not None:
-        items += [("curve", trajectory.curve),
+        items += [("curve", trajectory.curve.label),
                   ("makespan", f"{trajectory.duration:.4f} s ({trajectory.method})")]
     lower_bound = getattr(plan, "lower_bound", None)
     if lower_bound is not None:

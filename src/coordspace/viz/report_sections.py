@@ -196,7 +196,7 @@ def trajectory_section(trajectory) -> str:
     if trajectory is None:
         return section("trajectory", "Trajectory", _missing("No trajectory."))
     sat = trajectory.saturation()
-    lines = [f"along {trajectory.curve}: duration {trajectory.duration:.6f} s, method "
+    lines = [f"along {trajectory.curve.label}: duration {trajectory.duration:.6f} s, method "
              f"{trajectory.method}, {len(trajectory.t)} knots",
              f"a torque saturated {sat.torque_saturated * 100:.1f} % of the time, only a "
              f"velocity or path-speed limit active {sat.velocity_limited * 100:.1f} %, neither "

@@ -154,7 +154,7 @@ def plot_phase_plane(trajectory, ax=None, limits=None):
     ax.set_ylim(0, 1.35 * top if top > 0 else 1.0)
     ax.set_xlabel("s_r: each robot's normalised path parameter")
     ax.set_ylabel("ṡ_r [1/s]")
-    ax.set_title(f"phase plane of each robot along {trajectory.curve} (method "
+    ax.set_title(f"phase plane of each robot along {trajectory.curve.label} (method "
                  f"{trajectory.method}, {trajectory.duration:.4f} s)", fontsize=9)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
@@ -192,7 +192,7 @@ def plot_curve_phase_plane(trajectory, ax=None):
     ax.set_xlim(0, 1)
     ax.set_xlabel("σ")
     ax.set_ylabel("σ̇ [1/s]")
-    ax.set_title(f"phase plane along {trajectory.curve}", fontsize=9)
+    ax.set_title(f"phase plane along {trajectory.curve.label}", fontsize=9)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7)
     return artists

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from coordspace.budget import DEFAULT_BUDGET, Budget
+from coordspace.defaults import ANIMATION_RESOLUTION
 
 __all__ = ["animate_plan_folder", "animation_gif", "save_animation"]
 
@@ -38,7 +39,7 @@ def save_animation(anim, path: str | Path, dpi: float = 80, fps: float | None = 
 
 
 def animate_plan_folder(directory: str | Path, fps: float = 30, max_frames: int | None = None,
-                        resolution: int = 200, budget: Budget = DEFAULT_BUDGET):
+                        resolution: int = ANIMATION_RESOLUTION, budget: Budget = DEFAULT_BUDGET):
     """The animation of a plan folder written by ``coordspace plan``.
 
     Reads ``scenario.yaml`` and ``trajectory.csv`` (with the verifier's reader, which checks
@@ -61,7 +62,7 @@ def animate_plan_folder(directory: str | Path, fps: float = 30, max_frames: int 
 
 
 def animation_gif(outcome, *, budget: Budget = DEFAULT_BUDGET, dpi: float = 100,
-                  resolution: int = 200) -> bytes:
+                  resolution: int = ANIMATION_RESOLUTION) -> bytes:
     """The animation of a planned ``outcome`` as GIF bytes (on the planner's map, if any)."""
     from coordspace.cspace import CoordinationSpace
     from coordspace.viz.animation import MAX_FRAMES, animate
@@ -74,6 +75,6 @@ def animation_gif(outcome, *, budget: Budget = DEFAULT_BUDGET, dpi: float = 100,
         curves = {"planner (chosen)": outcome.planned.best.curve}
     else:
         dmap = CoordinationSpace(outcome.scenario).distance_map(resolution, budget=budget)
-        curves = {str(tr.curve): tr.system.curve}
+        curves = {tr.curve.label: tr.curve}
     anim = animate(outcome.scenario, sample, distance_map=dmap, curves=curves)
     return render_animation(anim, ".gif", dpi=dpi, budget=budget)

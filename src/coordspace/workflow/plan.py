@@ -44,7 +44,7 @@ class PlanOutcome:
 
 def _checked(scenario: Scenario, trajectory, clearance, planned, budget: Budget) -> PlanOutcome:
     budget.check_duration(
-        f"the plan along {trajectory.curve}", trajectory.duration,
+        f"the plan along {trajectory.curve.label}", trajectory.duration,
         hint="the torque or speed limits may be far too small for the arms (check "
              "torque_limits and the speed limits), or raise the limit with --max-duration")
     audit = trajectory.audit()

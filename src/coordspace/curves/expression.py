@@ -20,7 +20,7 @@ fraction and exponent (``2``, ``0.5``, ``.5``, ``1e-3``). The functions are
 the power rule is used; otherwise a**b = exp(b log a), defined for a > 0.
 
 Values outside a function's domain give nan or ±inf (numpy's rules, without warnings);
-whoever uses the values decides what is acceptable (:mod:`coordspace.timing.curve` rejects
+whoever uses the values decides what is acceptable (:mod:`coordspace.curves.coordination` rejects
 them). Where the rules meet an indeterminate form at a point x where f is finite (a
 sub-expression's infinite derivative multiplied by a zero, e.g. s1*sqrt(s1) at s1 = 0:
 f' = sqrt(s1) + s1/(2 sqrt(s1)) = 0 + 0·∞), the derivative there is its limit at x, from
@@ -38,8 +38,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from coordspace.curves.jets import BINARY, call
 from coordspace.exceptions import CurveError
-from coordspace.timing.jets import BINARY, call
 
 __all__ = [
     "CONSTANTS",

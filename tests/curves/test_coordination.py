@@ -9,8 +9,8 @@ import pickle
 import numpy as np
 import pytest
 
+from coordspace.curves import CoordinationCurve, CurveSample
 from coordspace.exceptions import CurveError
-from coordspace.timing.curve import CoordinationCurve, CurveSample
 
 H = 1e-6
 DENSE = np.linspace(0.0, 1.0, 20001)

@@ -10,8 +10,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from coordspace.exceptions import CoordspaceError, CurveError
-from coordspace.timing.expression import (
+from coordspace.curves.expression import (
     MAX_LENGTH,
     Binary,
     Call,
@@ -20,6 +19,7 @@ from coordspace.timing.expression import (
     Variable,
     parse_expression,
 )
+from coordspace.exceptions import CoordspaceError, CurveError
 
 X = np.linspace(0.1, 0.9, 17)
 
@@ -474,7 +474,7 @@ def test_finite_points_are_untouched_by_limits():
     ],
 )
 def test_curve_check_names_the_derivative_that_is_not_finite(text, fragment):
-    from coordspace.timing.curve import CoordinationCurve
+    from coordspace.curves import CoordinationCurve
 
     with pytest.raises(CurveError) as info:
         CoordinationCurve.from_expression(text)
@@ -482,7 +482,7 @@ def test_curve_check_names_the_derivative_that_is_not_finite(text, fragment):
 
 
 def test_a_curve_with_finite_second_derivative_at_a_singular_point_is_accepted():
-    from coordspace.timing.curve import CoordinationCurve
+    from coordspace.curves import CoordinationCurve
 
     curve = CoordinationCurve.from_expression("s1**2*sqrt(s1)")  # s1^2.5
     sample = curve.evaluate(np.array([0.0, 1.0]))
