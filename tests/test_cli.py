@@ -31,6 +31,17 @@ def test_demo_writes_outputs(tmp_path, capsys):
     for name in ("cspace.png", "dr_space.png", "boundary.png", "map.npz"):
         assert (out_dir / name).exists()
     assert not [p for p in out_dir.iterdir() if p.name.startswith(".")]  # no temporary left
+    # the demo plans what the library plans for the demo scenario without its curve
+    import dataclasses
+    import json
+
+    import coordspace as cs
+
+    scenario = cs.load_scenario(demo_scenario_path())
+    auto = dataclasses.replace(scenario, coordination=dataclasses.replace(
+        scenario.coordination, curve=None))
+    summary = json.loads((out_dir / "summary.json").read_text())
+    assert summary["duration_s"] == cs.plan_scenario(auto).duration
 
 
 @pytest.mark.parametrize(

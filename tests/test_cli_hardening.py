@@ -200,7 +200,7 @@ def test_verify_refuses_files_of_two_runs(tmp_path, capsys):
                                                     (signal.SIGINT, 130, "interrupted")])
 def test_a_signal_while_writing_removes_the_staging_folder(tmp_path, capsys, monkeypatch,
                                                            signum, code, word):
-    import coordspace.workflow as workflow
+    import coordspace.workflow.folders as workflow
 
     real = workflow.write_plan_files
 

@@ -31,8 +31,6 @@ ALLOWED = {
     ("timing/integration.py", "_Full"),
     # the CLI's signal handler raises it (a BaseException, so that no handler swallows it)
     ("cli.py", "_Terminated"),
-    # transitional: io/plan_folder.py is to import FolderError from coordspace.exceptions
-    ("io/plan_folder.py", "FolderError"),
 }
 
 

@@ -36,6 +36,7 @@ from coordspace.robots import Link, PlanarArm, scara
 from coordspace.scenario import Coordination, RobotTask, Scenario
 from coordspace.timing import InfeasibleError, Trajectory, time_scale
 from coordspace.verify import verify_plan
+from coordspace.workflow import PlanOutcome, plan_scenario
 
 __all__ = [
     "Arc",
@@ -61,6 +62,7 @@ __all__ = [
     "NoCoordinationError",
     "PathError",
     "PathSample",
+    "PlanOutcome",
     "PlanResult",
     "PlanarArm",
     "RobotTask",
@@ -76,6 +78,7 @@ __all__ = [
     "load_scenario",
     "map_coordination_space",
     "plan",
+    "plan_scenario",
     "scara",
     "scenario_from_dict",
     "time_scale",

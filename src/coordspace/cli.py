@@ -17,6 +17,7 @@ import traceback
 from collections.abc import Sequence
 from pathlib import Path
 
+from coordspace import defaults
 from coordspace._version import __version__
 from coordspace.exceptions import CoordspaceError
 
@@ -100,10 +101,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
     matplotlib.use("Agg")
     from coordspace.io import load_scenario
-    from coordspace.io.exports import check_export_budget
-    from coordspace.io.plan_folder import staged_folder
     from coordspace.text import plan_lines
-    from coordspace.workflow import plan_scenario, write_plan_files
+    from coordspace.workflow import plan_scenario, write_plan_folder
 
     scenario = load_scenario(args.scenario)
     text = Path(args.scenario).read_text(encoding="utf-8")
@@ -113,13 +112,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if outcome.planned is not None:
         print(outcome.planned.table())
     print("\n".join(plan_lines(outcome)))
-    tr = outcome.trajectory
-    check_export_budget(tr.duration, args.rate, tuple(r.q.shape[1] for r in tr.robots), budget)
-    out = Path(args.output)
-    with staged_folder(out) as folder:
-        written = write_plan_files(outcome, folder, rate=args.rate, scenario_text=text,
-                                   budget=budget)
-    print(_written(out, written))
+    written = write_plan_folder(outcome, args.output, rate=args.rate, scenario_text=text,
+                                budget=budget)
+    print("wrote " + ", ".join(str(p) for p in written))
     return 0
 
 
@@ -248,8 +243,8 @@ def build_parser() -> argparse.ArgumentParser:
     cmap.add_argument("scenario", help="scenario file (YAML)")
     cmap.add_argument("-o", "--output", default="coordspace-map",
                       help="output folder (default: ./coordspace-map/)")
-    cmap.add_argument("--resolution", type=_resolution, default=400,
-                      help="grid points per axis (default 400)")
+    cmap.add_argument("--resolution", type=_resolution, default=defaults.MAP_RESOLUTION,
+                      help=f"grid points per axis (default {defaults.MAP_RESOLUTION})")
     _force(cmap)
     cmap.set_defaults(func=_cmd_map)
     plan = sub.add_parser("plan", help="minimum-time trajectory along the scenario's curve")
@@ -260,8 +255,8 @@ def build_parser() -> argparse.ArgumentParser:
                                            "dynamic_programming"),
                       help="time-scaling method (default: the scenario's, else auto)")
     plan.add_argument("--gridpoints", type=_resolution, help="knots of the σ grid")
-    plan.add_argument("--rate", type=_rate, default=1000.0,
-                      help="export sample rate [Hz] (default 1000)")
+    plan.add_argument("--rate", type=_rate, default=defaults.EXPORT_RATE_HZ,
+                      help=f"export sample rate [Hz] (default {defaults.EXPORT_RATE_HZ:g})")
     plan.add_argument("--max-duration", type=_seconds, default=None,
                       help="refuse plans longer than this [s] (default 600)")
     _force(plan)

@@ -95,4 +95,4 @@ def test_results_are_reproducible(demo_plan):
     again = plan(load_scenario(demo_scenario_path()))
     assert again.best.makespan == demo_plan.best.makespan
     assert [b.makespan for b in again.baselines] == [b.makespan for b in demo_plan.baselines]
-    assert all(math.isfinite(r["planning_time_s"]) for r in again.rows)
+    assert all(math.isfinite(r.planning_time_s) for r in again.rows)

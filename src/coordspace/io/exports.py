@@ -123,7 +123,10 @@ def write_json(path: str | Path, sample) -> Path:
 
 def summary(trajectory, audit, saturation, clearance=None, **extra) -> dict:
     """The figures of ``summary.json``."""
+    from coordspace.io.plan_folder import PLAN_FORMAT
+
     out = {
+        "format": PLAN_FORMAT,
         "duration_s": trajectory.duration,
         "method": trajectory.method,
         "method_requested": trajectory.solution.info.get("method_requested",

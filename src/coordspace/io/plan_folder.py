@@ -24,9 +24,19 @@ import uuid
 from collections.abc import Iterator
 from pathlib import Path
 
-from coordspace.exceptions import CoordspaceError
+from coordspace.exceptions import FolderError
 
-__all__ = ["MANIFEST_NAME", "OUTPUT_NAMES", "FolderError", "check_manifest", "staged_folder"]
+__all__ = [
+    "MANIFEST_NAME",
+    "OUTPUT_NAMES",
+    "PLAN_FORMAT",
+    "FolderError",
+    "check_manifest",
+    "staged_folder",
+]
+
+PLAN_FORMAT = "coordspace-plan/1"
+"""The plan folder's format, in ``summary.json`` (``format``): its files, columns and units."""
 
 MANIFEST_NAME = "manifest.json"
 """The manifest's file name inside an output folder."""
@@ -40,20 +50,6 @@ OUTPUT_NAMES = frozenset({
 """Names of the files coordspace writes into an output folder (stale ones are removed)."""
 
 _FORMAT = "coordspace-manifest/1"
-
-
-class FolderError(CoordspaceError):
-    """An output folder cannot be written, or is not the complete output of one run.
-
-    Attributes:
-        path: The folder.
-        problem: What is wrong and what to do.
-    """
-
-    def __init__(self, path: str | Path, problem: str):
-        self.path = str(path)
-        self.problem = problem
-        super().__init__(f"{self.path}: {problem}")
 
 
 def _sha256(path: Path) -> str:
@@ -165,7 +161,7 @@ def check_manifest(folder: str | Path, required: tuple[str, ...] = ()) -> dict:
         data = json.loads(path.read_text(encoding="utf-8"))
         files = data["files"]
         if data.get("format") != _FORMAT or not isinstance(files, dict):
-            raise ValueError
+            raise TypeError(data.get("format"))  # caught below: not a manifest
     except (OSError, ValueError, KeyError, TypeError, AttributeError):
         raise FolderError(folder, f"{MANIFEST_NAME} is not a coordspace manifest "
                                   f"({_FORMAT})") from None

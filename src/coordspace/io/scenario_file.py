@@ -18,6 +18,7 @@ from typing import Any
 
 import yaml
 
+from coordspace.defaults import GRIDPOINTS
 from coordspace.exceptions import (
     ECHO_LIMIT,
     CoordspaceError,
@@ -467,7 +468,7 @@ def scenario_from_dict(data: object, source: str | None = None) -> Scenario:
         method = c.text("method", "auto")
         if method not in _METHODS:
             raise c.error("coordination.method", method, f"must be one of {', '.join(_METHODS)}")
-        gridpoints = c.get("gridpoints", 1000)
+        gridpoints = c.get("gridpoints", GRIDPOINTS)
         if (isinstance(gridpoints, bool) or not isinstance(gridpoints, int)
                 or not 2 <= gridpoints <= MAX_GRIDPOINTS):
             raise c.error("coordination.gridpoints", gridpoints,

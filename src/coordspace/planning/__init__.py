@@ -2,7 +2,7 @@
 
 from coordspace.planning.baselines import diagram_path, least_delay
 from coordspace.planning.motion import MotionCurve, exact_trajectory
-from coordspace.planning.planner import PlanCandidate, PlanResult, plan
+from coordspace.planning.planner import ComparisonRow, PlanCandidate, PlanResult, plan
 from coordspace.planning.solo import (
     SoloCurve,
     SoloMotion,
@@ -12,6 +12,7 @@ from coordspace.planning.solo import (
 )
 
 __all__ = [
+    "ComparisonRow",
     "MotionCurve",
     "PlanCandidate",
     "PlanResult",

@@ -28,7 +28,8 @@ from coordspace.cspace import (
     map_coordination_space,
     require_monotone_path,
 )
-from coordspace.exceptions import CoordspaceError, NoCoordinationError
+from coordspace.defaults import GRIDPOINTS, PLANNER_RESOLUTION
+from coordspace.exceptions import CoordspaceError, NoCoordinationError, PlanningError
 from coordspace.planning.baselines import diagram_path, least_delay, smooth_monotone
 from coordspace.planning.motion import MotionCurve, exact_trajectory
 from coordspace.planning.refine import refine_curve
@@ -70,6 +71,31 @@ class PlanCandidate:
 
 
 @dataclass(frozen=True)
+class ComparisonRow:
+    """One row of the comparison table (``comparison.csv``): a method and how it fares.
+
+    Attributes:
+        method: The planner or baseline's name.
+        makespan_s: Its makespan [s] (inf: no collision-free motion).
+        gap_to_lower_bound: makespan / T_lb − 1 (a fraction).
+        min_clearance_m: Certified minimum clearance along its curve [m].
+        planning_time_s: Wall time it took [s].
+        note: Why it failed, or a remark ("" if none).
+    """
+
+    method: str
+    makespan_s: float
+    gap_to_lower_bound: float
+    min_clearance_m: float
+    planning_time_s: float
+    note: str = ""
+
+    def as_dict(self) -> dict:
+        """The row as a mapping of its field names (the CSV's columns)."""
+        return dict(self.__dict__)
+
+
+@dataclass(frozen=True)
 class PlanResult:
     """The planner's answer.
 
@@ -95,28 +121,24 @@ class PlanResult:
         return self.best.makespan / self.lower_bound - 1.0
 
     @property
-    def rows(self) -> list[dict]:
+    def rows(self) -> tuple[ComparisonRow, ...]:
         """The comparison table: the planner first, then every baseline."""
-        out = []
-        for c in (self.best, *self.baselines):
-            out.append({"method": c.method, "makespan_s": c.makespan,
-                        "gap_to_lower_bound": c.makespan / self.lower_bound - 1.0,
-                        "min_clearance_m": c.clearance, "planning_time_s": c.planning_time,
-                        "note": c.note})
-        return out
+        return tuple(ComparisonRow(c.method, c.makespan, c.makespan / self.lower_bound - 1.0,
+                                   c.clearance, c.planning_time, c.note)
+                     for c in (self.best, *self.baselines))
 
     def table(self) -> str:
         """A plain-text comparison table."""
         lines = [f"{'method':<28}{'makespan s':>12}{'gap to T_lb':>13}{'clearance mm':>14}"
                  f"{'time s':>9}"]
         for row in self.rows:
-            ok = math.isfinite(row["makespan_s"])
+            ok = math.isfinite(row.makespan_s)
             lines.append(
-                f"{row['method']:<28}"
-                + (f"{row['makespan_s']:>12.4f}{row['gap_to_lower_bound'] * 100:>12.2f}%"
-                   f"{row['min_clearance_m'] * 1000:>14.2f}" if ok else f"{'—':>12}{'—':>13}"
+                f"{row.method:<28}"
+                + (f"{row.makespan_s:>12.4f}{row.gap_to_lower_bound * 100:>12.2f}%"
+                   f"{row.min_clearance_m * 1000:>14.2f}" if ok else f"{'—':>12}{'—':>13}"
                    f"{'—':>14}")
-                + f"{row['planning_time_s']:>9.3f}" + (f"  ({row['note']})" if row["note"] else ""))
+                + f"{row.planning_time_s:>9.3f}" + (f"  ({row.note})" if row.note else ""))
         t1, t2 = self.solo_durations
         lines.append(f"lower bound T_lb = max(T1*, T2*) = {self.lower_bound:.4f} s "
                      f"(T1* = {t1:.4f} s, T2* = {t2:.4f} s)")
@@ -128,8 +150,9 @@ def _timed(method, fn) -> PlanCandidate:
     try:
         cand = fn()
     except CoordspaceError as exc:
+        why = exc.problem if isinstance(exc, PlanningError) else str(exc)
         return PlanCandidate(method, math.inf, math.nan, time.perf_counter() - t0,
-                             note=" ".join(str(exc).split())[:160])
+                             note=" ".join(why.split())[:160])
     return PlanCandidate(cand.method, cand.makespan, cand.clearance,
                          time.perf_counter() - t0, cand.curve, cand.trajectory, cand.note)
 
@@ -165,8 +188,8 @@ def _decided_map(scenario: Scenario, resolution: int, budget: Budget):
 
 def plan(
     scenario: Scenario,
-    resolution: int = 150,
-    gridpoints: int = 1000,
+    resolution: int = PLANNER_RESOLUTION,
+    gridpoints: int = GRIDPOINTS,
     refine_evaluations: int = 30,
     progress: Callable[[float, str], None] | None = None,
     budget: Budget = DEFAULT_BUDGET,
@@ -207,9 +230,10 @@ def plan(
     def along(method: str, curve: CoordinationCurve, note: str = "") -> PlanCandidate:
         cl = clearance_along(space, curve)
         if not cl.is_clear(d0):
-            raise CoordspaceError(
-                f"collides: distance {cl.sampled_minimum * 1000:.3g} mm at s1 = {cl.s1:.3f}, "
-                f"s2 = {cl.s2:.3f}" if cl.sampled_minimum <= d0 else "not certified clear")
+            raise PlanningError(
+                method, f"collides: distance {cl.sampled_minimum * 1000:.3g} mm at s1 = "
+                f"{cl.s1:.3f}, s2 = {cl.s2:.3f}" if cl.sampled_minimum <= d0
+                else "not certified clear")
         tr = time_scale(scenario, curve, method=fast, gridpoints=gridpoints)
         return PlanCandidate(method, tr.duration, cl.lower_bound, 0.0, curve, tr, note)
 
@@ -265,13 +289,15 @@ def plan(
             tried.append(_timed(name, refined))
     feasible = [c for c in tried if c.feasible and c.trajectory is not None]
     if not feasible:
-        raise CoordspaceError("no candidate coordination could be certified and time-scaled")
+        raise PlanningError("planner", "no candidate coordination could be certified and "
+                            "time-scaled", tuple((c.method, c.note) for c in tried))
     # the fastest candidate whose trajectory passes the continuous-time audit (audited
     # lazily: usually only the first one is)
     best = next((c for c in sorted(feasible, key=lambda c: c.makespan)
                  if c.trajectory.audit().passed), None)
     if best is None:
-        raise CoordspaceError("no candidate trajectory passes the continuous-time audit")
+        raise PlanningError("planner", "no candidate trajectory passes the continuous-time "
+                            "audit", tuple((c.method, "fails its audit") for c in feasible))
     trajectory = best.trajectory
     if trajectory.solution.info.get("method_requested") == "reachability":
         exact = _timed_exactly(scenario, best.curve, gridpoints)

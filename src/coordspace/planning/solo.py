@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from coordspace.curves.solo import SoloCurve
+from coordspace.defaults import GRIDPOINTS
 from coordspace.scenario import Scenario
 from coordspace.timing import Trajectory, time_scale
 
@@ -53,7 +54,7 @@ class SoloMotion:
         return float(sol.info.get("duration_unstretched", sol.duration))
 
 
-def solo_motions(scenario: Scenario, gridpoints: int = 1000,
+def solo_motions(scenario: Scenario, gridpoints: int = GRIDPOINTS,
                  method: str = "auto") -> tuple[SoloMotion, SoloMotion]:
     """Both robots' solo time-optimal motions along their paths, rest to rest.
 

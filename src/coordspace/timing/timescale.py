@@ -34,6 +34,7 @@ import math
 
 import numpy as np
 
+from coordspace.defaults import GRIDPOINTS
 from coordspace.exceptions import CoordspaceError, ModelError
 from coordspace.scenario import Scenario
 from coordspace.timing.audit import worst_ratio
@@ -158,7 +159,7 @@ def time_scale(
     scenario: Scenario,
     curve,
     method: str = "auto",
-    gridpoints: int = 1000,
+    gridpoints: int = GRIDPOINTS,
     start_speed: float = 0.0,
     end_speed: float = 0.0,
     scheme: str = "interpolation",

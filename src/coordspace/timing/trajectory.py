@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from coordspace.curves import Curve
+from coordspace.defaults import EXPORT_RATE_HZ
 from coordspace.exceptions import ModelError
 from coordspace.timing.audit import (
     AuditReport,
@@ -198,7 +199,7 @@ class Trajectory:
         sigma, dsigma, ddsigma, _ = self.solution.state_at(t)
         return _motion(self.system, t, sigma, dsigma, ddsigma)
 
-    def sample(self, rate_hz: float = 1000.0) -> TrajectorySample:
+    def sample(self, rate_hz: float = EXPORT_RATE_HZ) -> TrajectorySample:
         """The motion at ``rate_hz`` from t = 0, with a last row at t = duration."""
         if not (np.isfinite(rate_hz) and rate_hz > 0):
             raise ModelError("rate_hz", rate_hz, "must be > 0 [Hz]")
@@ -216,15 +217,6 @@ class Trajectory:
         frac = np.arange(per_stage) / per_stage
         t = (tk[:-1, None] + np.diff(tk)[:, None] * frac[None, :]).ravel()
         return self.at_time(np.append(t, tk[-1]))
-
-    def active_limits(self, tolerance: float = 1e-6) -> tuple[tuple[str, ...], np.ndarray]:
-        """Which limits are active (ratio ≥ 1 − tolerance) at each knot.
-
-        Returns:
-            The constraint names and a boolean array of shape (K+1, C).
-        """
-        r = self.knots.ratios
-        return r.names, r.ratio >= 1.0 - tolerance
 
     def audit_states(self, per_stage: int = AUDIT_PER_STAGE
                      ) -> tuple[AuditStates, ...]:

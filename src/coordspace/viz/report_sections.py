@@ -53,7 +53,8 @@ COMPARISON_COLUMNS: tuple[tuple[str, str, Callable[[object], str]], ...] = (
 )
 """Keys of a comparison row, their column headers and formats. ``gap_to_lower_bound`` is a
 fraction (0.05: 5 % above the lower bound); a missing key, None, inf or nan shows as a dash
-(the rows of :attr:`coordspace.planning.PlanResult.rows` have these keys)."""
+(the rows of :attr:`coordspace.planning.PlanResult.rows`, :class:`~coordspace.planning.
+ComparisonRow`, have these fields)."""
 
 
 def esc(text: object) -> str:

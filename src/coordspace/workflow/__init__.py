@@ -11,6 +11,7 @@ from coordspace.workflow.folders import (
     gl1_region_or_note,
     write_map_files,
     write_plan_files,
+    write_plan_folder,
 )
 from coordspace.workflow.plan import PlanOutcome, plan_along, plan_scenario
 from coordspace.workflow.report import (
@@ -36,5 +37,6 @@ __all__ = [
     "verify_outcome",
     "write_map_files",
     "write_plan_files",
+    "write_plan_folder",
     "write_report",
 ]

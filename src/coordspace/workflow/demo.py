@@ -14,6 +14,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from coordspace.budget import DEFAULT_BUDGET, Budget
+from coordspace.defaults import EXPORT_RATE_HZ
 from coordspace.workflow.report import ReportOutcome
 
 __all__ = ["DEMO_RESOLUTION", "run_demo"]
@@ -107,9 +108,9 @@ def run_demo(out: str | Path, *, budget: Budget = DEFAULT_BUDGET,
         say(outcome.planned.table())
         for line in plan_lines(outcome):
             say(line)
-        write_plan_files(outcome, folder, rate=1000.0, scenario_text=text, budget=budget)
+        write_plan_files(outcome, folder, rate=EXPORT_RATE_HZ, scenario_text=text, budget=budget)
         verification = verify_plan(folder, require_manifest=False)
-        say("independent verification of the 1000 Hz export: "
+        say(f"independent verification of the {EXPORT_RATE_HZ:g} Hz export: "
             + ("passed" if verification.passed else "FAILED: " + "; ".join(verification.reasons)))
         gif = animation_gif(outcome, budget=budget)
         (folder / "animation.gif").write_bytes(gif)
@@ -120,4 +121,4 @@ def run_demo(out: str | Path, *, budget: Budget = DEFAULT_BUDGET,
     names = sorted(p.name for p in out.iterdir() if not p.name.startswith("."))
     say(f"wrote {out}/: " + ", ".join(names))
     say(f"the report is at {(out / REPORT_NAME).resolve()}")
-    return ReportOutcome(out / REPORT_NAME, result.checks)
+    return ReportOutcome(out / REPORT_NAME, result.checks, result.plan)

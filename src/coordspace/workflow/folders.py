@@ -12,8 +12,15 @@ from pathlib import Path
 import numpy as np
 
 from coordspace.budget import DEFAULT_BUDGET, Budget
+from coordspace.defaults import EXPORT_RATE_HZ
 
-__all__ = ["MAP_FIGURE_BYTES", "gl1_region_or_note", "write_map_files", "write_plan_files"]
+__all__ = [
+    "MAP_FIGURE_BYTES",
+    "gl1_region_or_note",
+    "write_map_files",
+    "write_plan_files",
+    "write_plan_folder",
+]
 
 MAP_FIGURE_BYTES = 160
 """Working memory of the map's figures and map.npz per grid point [bytes] (measured ~150)."""
@@ -73,7 +80,7 @@ def write_map_files(cmap, out: str | Path, curves: dict, gl1=None) -> list[Path]
     return written
 
 
-def write_plan_files(outcome, folder: str | Path, *, rate: float = 1000.0,
+def write_plan_files(outcome, folder: str | Path, *, rate: float = EXPORT_RATE_HZ,
                      scenario_text: str | None = None, budget: Budget = DEFAULT_BUDGET,
                      figures: bool = True) -> list[Path]:
     """Write a plan's files into ``folder``: what ``coordspace verify`` reads, and figures.
@@ -113,7 +120,8 @@ def write_plan_files(outcome, folder: str | Path, *, rate: float = 1000.0,
     if scenario_text is not None:  # the folder carries its scenario: verifiable on its own
         written.append(write_text(folder / "scenario.yaml", scenario_text))
     if outcome.planned is not None:
-        written.append(write_comparison(folder / "comparison.csv", outcome.planned.rows))
+        written.append(write_comparison(folder / "comparison.csv",
+                                        [row.as_dict() for row in outcome.planned.rows]))
     sampled = tr.sample(rate)
     written += [write_csv(folder / "trajectory.csv", sampled),
                 write_json(folder / "trajectory.json", sampled),
@@ -135,3 +143,31 @@ def write_plan_files(outcome, folder: str | Path, *, rate: float = 1000.0,
         written.append(save_figure(fig, folder / name))
         plt.close(fig)
     return written
+
+
+def write_plan_folder(outcome, target: str | Path, *, rate: float = EXPORT_RATE_HZ,
+                      scenario_text: str, budget: Budget = DEFAULT_BUDGET,
+                      figures: bool = True) -> list[Path]:
+    """Write a plan folder (format :data:`~coordspace.io.plan_folder.PLAN_FORMAT`) at ``target``.
+
+    One run: staged beside ``target``, moved in whole and sealed by ``manifest.json``
+    (:func:`~coordspace.io.plan_folder.staged_folder`); its files are those of
+    :func:`write_plan_files`. ``coordspace verify`` reads it.
+
+    Returns:
+        The files written, at their final place.
+
+    Raises:
+        ResourceLimitError: The exports at ``rate`` would exceed the budget (nothing written).
+        FolderError: ``target`` exists and is not a folder.
+    """
+    from coordspace.io.exports import check_export_budget
+    from coordspace.io.plan_folder import staged_folder
+
+    tr = outcome.trajectory
+    check_export_budget(tr.duration, rate, tuple(r.q.shape[1] for r in tr.robots), budget)
+    target = Path(target)
+    with staged_folder(target) as folder:
+        written = write_plan_files(outcome, folder, rate=rate, scenario_text=scenario_text,
+                                   budget=budget, figures=figures)
+    return [target / p.name for p in written]

@@ -8,12 +8,17 @@ budget (the plan's duration) and against its own continuous-time audit, and retu
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from coordspace.budget import DEFAULT_BUDGET, Budget
+from coordspace.cspace.certify import CurveClearance
 from coordspace.exceptions import AuditError, CurveCollisionError
+from coordspace.planning import ComparisonRow, PlanResult
 from coordspace.scenario import Scenario
+from coordspace.timing import AuditReport, Trajectory
+from coordspace.timing.audit import SaturationReport
 
 __all__ = ["PlanOutcome", "plan_along", "plan_scenario"]
 
@@ -27,22 +32,43 @@ class PlanOutcome:
     Attributes:
         scenario: The scenario it was planned for.
         trajectory: The motion (:class:`~coordspace.timing.Trajectory`).
-        audit: Its continuous-time audit (passed).
-        saturation: Which limits bind how much of the time.
-        clearance: The certified clearance along its curve.
-        planned: The planner's result (candidates, baselines, bound, map) when the scenario
-            leaves the curve to the planner; None for a given curve.
+        audit: Its continuous-time audit (:class:`~coordspace.timing.AuditReport`, passed).
+        saturation: Which limits bind how much of the time
+            (:class:`~coordspace.timing.audit.SaturationReport`).
+        clearance: The certified clearance along its curve
+            (:class:`~coordspace.cspace.certify.CurveClearance`).
+        planned: The planner's result (:class:`~coordspace.planning.PlanResult`: candidates,
+            baselines, bound, map) when the scenario leaves the curve to the planner; None
+            for a given curve.
+        planning_time_s: Wall time of the whole planning [s].
     """
 
     scenario: Scenario
-    trajectory: object
-    audit: object
-    saturation: object
-    clearance: object
-    planned: object | None = field(default=None, repr=False)
+    trajectory: Trajectory
+    audit: AuditReport
+    saturation: SaturationReport
+    clearance: CurveClearance
+    planned: PlanResult | None = field(default=None, repr=False)
+    planning_time_s: float = 0.0
+
+    @property
+    def curve(self):
+        """The coordination curve of the motion (the planner's choice, or the scenario's)."""
+        return self.trajectory.system.curve
+
+    @property
+    def duration(self) -> float:
+        """The motion's duration [s]."""
+        return self.trajectory.duration
+
+    @property
+    def comparison(self) -> tuple[ComparisonRow, ...]:
+        """The planner against every baseline (empty for a given curve)."""
+        return () if self.planned is None else self.planned.rows
 
 
-def _checked(scenario: Scenario, trajectory, clearance, planned, budget: Budget) -> PlanOutcome:
+def _checked(scenario: Scenario, trajectory, clearance, planned, budget: Budget,
+             started: float) -> PlanOutcome:
     budget.check_duration(
         f"the plan along {trajectory.curve.label}", trajectory.duration,
         hint="the torque or speed limits may be far too small for the arms (check "
@@ -50,7 +76,8 @@ def _checked(scenario: Scenario, trajectory, clearance, planned, budget: Budget)
     audit = trajectory.audit()
     if not audit.passed:  # a motion that fails its own audit is never exported
         raise AuditError(trajectory.method, audit.failures)
-    return PlanOutcome(scenario, trajectory, audit, trajectory.saturation(), clearance, planned)
+    return PlanOutcome(scenario, trajectory, audit, trajectory.saturation(), clearance, planned,
+                       time.perf_counter() - started)
 
 
 def plan_along(scenario: Scenario, curve, method: str | None = None,
@@ -65,6 +92,7 @@ def plan_along(scenario: Scenario, curve, method: str | None = None,
     from coordspace.cspace import CoordinationSpace, clearance_along
     from coordspace.timing import time_scale
 
+    started = time.perf_counter()
     c = scenario.coordination
     space = CoordinationSpace(scenario)
     space.check_endpoints()
@@ -76,7 +104,7 @@ def plan_along(scenario: Scenario, curve, method: str | None = None,
     trajectory = time_scale(scenario, curve, method=method or c.method,
                             gridpoints=gridpoints or c.gridpoints,
                             start_speed=c.start_speed, end_speed=c.end_speed)
-    return _checked(scenario, trajectory, clearance, None, budget)
+    return _checked(scenario, trajectory, clearance, None, budget, started)
 
 
 def plan_scenario(scenario: Scenario, *, method: str | None = None,
@@ -101,6 +129,7 @@ def plan_scenario(scenario: Scenario, *, method: str | None = None,
     from coordspace.planning import plan
     from coordspace.timing import CoordinationCurve
 
+    started = time.perf_counter()
     c = scenario.coordination
     if c.curve is not None:
         return plan_along(scenario, CoordinationCurve.from_expression(c.curve), method,
@@ -110,4 +139,4 @@ def plan_scenario(scenario: Scenario, *, method: str | None = None,
                    budget=budget, **extra)
     best = planned.best
     clearance = clearance_along(planned.coordination_map.space, best.curve)
-    return _checked(scenario, best.trajectory, clearance, planned, budget)
+    return _checked(scenario, best.trajectory, clearance, planned, budget, started)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from coordspace.budget import DEFAULT_BUDGET, Budget
+from coordspace.defaults import EXPORT_RATE_HZ
 
 __all__ = ["ReportOutcome", "build_report", "report_outcome", "verify_outcome", "write_report"]
 
@@ -27,10 +28,12 @@ class ReportOutcome:
     Attributes:
         path: The report file.
         checks: Rows (check, passed, detail); passed None for information only.
+        plan: The planned motion it reports, or None (deadlock, colliding curve).
     """
 
     path: Path
     checks: tuple[Check, ...]
+    plan: object | None = None
 
     @property
     def checks_total(self) -> int:
@@ -58,16 +61,17 @@ def _step(progress: Progress | None, fraction: float, name: str) -> None:
         progress(fraction, name)
 
 
-def verify_outcome(outcome, scenario_text: str, rate: float = 1000.0,
+def verify_outcome(outcome, scenario_text: str, rate: float = EXPORT_RATE_HZ,
                    budget: Budget = DEFAULT_BUDGET):
     """Export ``outcome`` to a temporary plan folder and verify it independently."""
     from coordspace.verify import verify_plan
-    from coordspace.workflow.folders import write_plan_files
+    from coordspace.workflow.folders import write_plan_folder
 
     with tempfile.TemporaryDirectory() as tmp:
-        write_plan_files(outcome, tmp, rate=rate, scenario_text=scenario_text, budget=budget,
-                         figures=False)
-        return verify_plan(tmp, require_manifest=False)
+        folder = Path(tmp) / "plan"
+        write_plan_folder(outcome, folder, rate=rate, scenario_text=scenario_text,
+                          budget=budget, figures=False)
+        return verify_plan(folder, require_manifest=True)
 
 
 def write_report(scenario, out_dir: str | Path, **results) -> Path:
@@ -122,7 +126,7 @@ def report_outcome(outcome, out_dir: str | Path, *, scenario_text: str, verifica
         coordination_map=None if planned is None else planned.coordination_map,
         animation_gif=gif,
         progress=None if progress is None else (lambda f, m: _step(progress, 0.8 + 0.2 * f, m)))
-    return ReportOutcome(Path(path), tuple(checks))
+    return ReportOutcome(Path(path), tuple(checks), outcome)
 
 
 def build_report(scenario_path: str | Path, out_dir: str | Path, *,
@@ -176,4 +180,4 @@ def build_report(scenario_path: str | Path, out_dir: str | Path, *,
                 outcome, folder, scenario_text=text, budget=budget,
                 progress=None if progress is None
                 else (lambda f, m: _step(progress, 0.5 + 0.5 * f, m)))
-    return ReportOutcome(Path(out_dir) / REPORT_NAME, result.checks)
+    return ReportOutcome(Path(out_dir) / REPORT_NAME, result.checks, result.plan)
