@@ -11,15 +11,9 @@ import yaml
 
 from coordspace import demo_scenario_path, load_scenario
 from coordspace.exceptions import ECHO_LIMIT, CoordspaceError
-from coordspace.io import scenario_file
-from coordspace.io.scenario_file import (
-    MAX_ALIAS_NODES,
-    MAX_FILE_BYTES,
-    MAX_NAME_LENGTH,
-    _Loader,
-    _parse_yaml,
-    _PyLoader,
-)
+from coordspace.io import yaml_safe
+from coordspace.io.scenario_file import MAX_NAME_LENGTH
+from coordspace.io.yaml_safe import MAX_ALIAS_NODES, MAX_FILE_BYTES, _Loader, _parse_yaml, _PyLoader
 
 DEMO_TEXT = demo_scenario_path().read_text()
 DEMO = yaml.safe_load(DEMO_TEXT)
@@ -97,7 +91,7 @@ BOMB = "".join(
 @pytest.mark.parametrize("loader", LOADERS)
 def test_billion_laughs_is_refused_before_expansion(tmp_path, loader, monkeypatch):
     assert len(BOMB) < 1000 and BOMB.count("*") == 72  # 9**9 = 387 420 489 "lol"s
-    monkeypatch.setattr(scenario_file, "_Loader", loader)
+    monkeypatch.setattr(yaml_safe, "_Loader", loader)
     text = _error(_write(tmp_path, BOMB, "bomb.yaml"))
     assert text.startswith(f"{tmp_path / 'bomb.yaml'}: YAML aliases refused at line 8, column 4: "
                            "its aliases would add ")
@@ -112,7 +106,7 @@ def test_alias_bomb_inside_a_scenario_field(tmp_path):
 
 @pytest.mark.parametrize("loader", LOADERS)
 def test_recursive_alias_is_refused(tmp_path, loader, monkeypatch):
-    monkeypatch.setattr(scenario_file, "_Loader", loader)
+    monkeypatch.setattr(yaml_safe, "_Loader", loader)
     text = _error(_write(tmp_path, "a: &x [1, *x]\n", "loop.yaml"))
     assert text.endswith("loop.yaml: YAML aliases refused at line 1, column 4: an alias refers "
                          "to a node that contains it (a recursive structure)")
@@ -155,7 +149,7 @@ def test_file_larger_than_the_cap_is_refused_unread(tmp_path):
 
 
 def test_too_many_nodes_are_refused_before_they_are_built(tmp_path, monkeypatch):
-    monkeypatch.setattr(scenario_file, "MAX_NODES", 1000)
+    monkeypatch.setattr(yaml_safe, "MAX_NODES", 1000)
     items = ", ".join(["1"] * 2000)
     text = DEMO_TEXT.replace("name: left", f"name: [{items}]", 1)
     assert _error(_write(tmp_path, text)).endswith(
