@@ -4,7 +4,7 @@ Seeded random two-SCARA scenarios mix every supported feature: viscous and Coulo
 DC-motor torque–speed lines, joint acceleration and velocity limits, path-speed limits,
 gravity, arcs, corners (stops) and blends, boundary speeds (start_speed, end_speed), curves of
 every shape and the methods auto, integration and reachability. Each case is planned as
-``coordspace plan`` plans it (:func:`coordspace.cli_outputs.plan_along`), exported as it
+``coordspace plan`` plans it (:func:`coordspace.workflow.plan_scenario`), exported as it
 exports (trajectory.csv, summary.json and the scenario.yaml) at a moderate rate, and
 re-checked by :func:`coordspace.verify.verify_plan`, which must pass. A case that cannot be
 planned for a reason the user would be told (an infeasible start speed, a curve that collides,

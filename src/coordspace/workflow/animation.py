@@ -50,10 +50,10 @@ def animate_plan_folder(directory: str | Path, fps: float = 30, max_frames: int 
         PlanFileError: A file is missing or malformed (names the file, line and column).
     """
     from coordspace.cspace import CoordinationSpace
-    from coordspace.verify import load_plan
+    from coordspace.io.plan_reader import read_plan_folder
     from coordspace.viz.animation import MAX_FRAMES, animate
 
-    motion = load_plan(directory)
+    motion = read_plan_folder(directory)
     dmap = CoordinationSpace(motion.scenario).distance_map(resolution, budget=budget)
     planned = np.column_stack([robot.s for robot in motion.robots])
     return animate(motion.scenario, motion, distance_map=dmap,
