@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from coordspace.budget import DEFAULT_BUDGET, Budget
-from coordspace.defaults import EXPORT_RATE_HZ
+from coordspace.defaults import EXPORT_RATE_HZ, PLANNER_RESOLUTION
 
 __all__ = ["ReportOutcome", "build_report", "report_outcome", "verify_outcome", "write_report"]
 
@@ -171,7 +171,7 @@ def build_report(scenario_path: str | Path, out_dir: str | Path, *,
                 else (lambda f, m: _step(progress, 0.05 + 0.45 * f, f"planning: {m}")))
         except (NoCoordinationError, EndpointCollisionError, CurveCollisionError) as exc:
             checks = (("a collision-free coordination exists", False, str(exc)),)
-            cmap = map_coordination_space(scenario, resolution=resolution or 150,
+            cmap = map_coordination_space(scenario, resolution=resolution or PLANNER_RESOLUTION,
                                           budget=budget)
             write_report(scenario, folder, verification=list(checks), coordination_map=cmap)
             result = ReportOutcome(Path(folder), checks)
