@@ -319,3 +319,12 @@ def test_plan_folder_commands_on_bad_folders(tmp_path, capsys, command, kind):
     else:
         assert code == 2 and err.startswith("coordspace: error: ")
     assert not (folder / "animation.gif").exists()
+
+
+def test_planning_into_the_empty_current_folder_keeps_it(tmp_path, capsys, monkeypatch):
+    here = tmp_path / "here"
+    here.mkdir()
+    monkeypatch.chdir(here)
+    assert main(["plan", DEMO, "-o", ".", "--gridpoints", "200"]) == 0
+    assert here.is_dir() and (here / MANIFEST_NAME).exists() and Path.cwd() == here
+    _no_temporaries(tmp_path)

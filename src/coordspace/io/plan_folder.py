@@ -86,10 +86,11 @@ def _commit(staging: Path, target: Path, run_id: str) -> None:
     if not target.exists():
         os.rename(staging, target)
         return
-    with contextlib.suppress(OSError):  # an empty folder is replaced whole
-        target.rmdir()
-        os.rename(staging, target)
-        return
+    if target.resolve() != Path.cwd().resolve():  # an empty folder is replaced whole
+        with contextlib.suppress(OSError):
+            target.rmdir()
+            os.rename(staging, target)
+            return
     # an existing folder: unseal it, remove what an earlier run wrote, move the files in,
     # seal it again
     stale = (_previous_names(target) | OUTPUT_NAMES) - set(names)
