@@ -7,6 +7,7 @@ import sys
 
 import pytest
 
+from cli_scenarios import swap_scenario
 from coordspace.cli import main
 from coordspace.io import demo_scenario_path
 
@@ -184,19 +185,7 @@ def test_dollar_signs_in_names_are_plain_text(tmp_path):
 
 
 def test_plan_of_a_deadlocked_scenario_is_one_line_exit_2(tmp_path, capsys):
-    import yaml
-
-    data = yaml.safe_load(demo_scenario_path().read_text())
-    data["coordination"] = "auto"
-    left, right = data["robots"]
-    left.update(base=[0.0, 0.0], base_angle=0.0, elbow="positive",
-                path={"waypoints": [[-0.3, 0.5], [0.3, 0.5]]})
-    right.update(base=[0.0, 1.0], base_angle=-1.5707963267948966, elbow="negative",
-                 path={"waypoints": [[0.3, 0.5], [-0.3, 0.5]]})  # they swap places
-    for robot in (left, right):
-        robot.pop("joint_limits")
-    f = tmp_path / "swap.yaml"
-    f.write_text(yaml.safe_dump(data))
+    f = swap_scenario(tmp_path)
     assert main(["plan", str(f), "-o", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1

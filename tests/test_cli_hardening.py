@@ -18,6 +18,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from cli_scenarios import swap_scenario
 from coordspace.cli import main
 from coordspace.io import demo_scenario_path
 from coordspace.io.plan_folder import MANIFEST_NAME
@@ -243,17 +244,7 @@ def test_an_output_path_that_is_a_file_is_a_user_error(tmp_path, capsys):
 # --- report ------------------------------------------------------------------------------
 
 def test_report_exits_1_when_its_checks_fail(tmp_path, capsys):
-    data = yaml.safe_load(demo_scenario_path().read_text())
-    data["coordination"] = "auto"
-    left, right = data["robots"]
-    left.update(base=[0.0, 0.0], base_angle=0.0, elbow="positive",
-                path={"waypoints": [[-0.3, 0.5], [0.3, 0.5]]})
-    right.update(base=[0.0, 1.0], base_angle=-1.5707963267948966, elbow="negative",
-                 path={"waypoints": [[0.3, 0.5], [-0.3, 0.5]]})  # they swap places: deadlock
-    for robot in (left, right):
-        robot.pop("joint_limits")
-    path = tmp_path / "swap.yaml"
-    path.write_text(yaml.safe_dump(data))
+    path = swap_scenario(tmp_path)
     out = tmp_path / "report"
     assert main(["report", str(path), "-o", str(out)]) == 1
     captured = capsys.readouterr()
