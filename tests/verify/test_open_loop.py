@@ -178,7 +178,7 @@ def test_a_bang_arc_shorter_than_a_step_becomes_a_pulse(smooth_arm, monkeypatch)
     burst = np.abs(np.array([60.0, -40.0]) - np.array([3.0, -2.0])) * 0.3 * h  # [rad/s]
     error = _velocity_error(arm, t, robot)
     assert np.all(error[k + 1] < 0.02 * burst)
-    monkeypatch.setattr("coordspace.verify.simulate.step_torques", _linear)
+    monkeypatch.setattr("coordspace.verify.torque_pieces.step_torques", _linear)
     assert np.all(_velocity_error(arm, t, robot)[k + 1] > 0.2 * burst)
 
 
@@ -209,7 +209,7 @@ def test_switches_in_adjacent_steps_use_flat_lines(smooth_arm, monkeypatch):
         assert np.any(np.isfinite(model[k].switch))
     assert np.all(model[20].right_slope == 0.0) and np.all(model[21].left_slope == 0.0)
     error = _velocity_error(arm, t, robot)[22]
-    monkeypatch.setattr("coordspace.verify.simulate.step_torques", _linear)
+    monkeypatch.setattr("coordspace.verify.torque_pieces.step_torques", _linear)
     assert np.all(error < 0.1 * _velocity_error(arm, t, robot)[22])
 
 
