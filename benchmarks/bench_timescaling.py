@@ -174,7 +174,7 @@ def main() -> int:
           f"{tight:.10f} s; relative error {err_r:.1e} / {err_t:.1e} (target 1e-6: "
           f"{'ok' if ok_err else 'MISSED'}); audit "
           f"{'passed' if default.audit().passed else 'FAILED'}, time stretch "
-          f"{default.solution.info.get('time_stretch', 1.0) - 1:.1e}, worst torque ratio at 32 "
+          f"{default.solution.info.time_stretch - 1:.1e}, worst torque ratio at 32 "
           f"instants per stage {default.audit(per_stage=32).max_torque_ratio:.12f}")
     print(f"  run time: solve {t_int * 1e3:.1f} ms best ({t_med * 1e3:.1f} median; target 5 ms: "
           f"{'ok' if t_int <= 5e-3 else 'MISSED'}), whole time_scale with the continuous "

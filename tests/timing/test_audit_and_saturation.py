@@ -100,7 +100,7 @@ def test_acceleration_limits_on_some_joints_only():
     curve = CoordinationCurve.from_expression("s1**2")
     tr = time_scale(scenario, curve, method="integration")
     assert tr.audit().passed
-    assert tr.solution.info["time_stretch"] - 1.0 <= 1e-5
+    assert tr.solution.info.time_stretch - 1.0 <= 1e-5
     grid = time_scale(scenario, curve, method="reachability", gridpoints=2000)
     assert tr.duration <= grid.duration * (1 + 1e-9)
     assert grid.duration <= tr.duration * 1.01
@@ -118,7 +118,7 @@ def exact():
 def test_the_exact_motion_is_saturated_all_the_time(exact):
     sat = exact.saturation()
     assert sat.torque_saturated == pytest.approx(1.0, abs=1e-9)
-    assert sat.stretch == exact.solution.info["time_stretch"]
+    assert sat.stretch == exact.solution.info.time_stretch
     assert sat.shortfall <= 1e-6
 
 
@@ -129,8 +129,7 @@ def test_saturation_is_counted_before_the_methods_stretch(exact):
     motion it is saturated all the time, and the report says how far below the limits the
     exported torques lie."""
     k = 1.00125
-    stretched = exact.slowed(k)
-    stretched.solution.info["time_stretch"] = k * exact.solution.info["time_stretch"]
+    stretched = exact.slowed(k).with_info(time_stretch=k * exact.solution.info.time_stretch)
     sat = stretched.saturation()
     assert sat.torque_saturated == pytest.approx(1.0, abs=1e-9)
     assert sat.stretch == pytest.approx(k, rel=1e-6)
@@ -146,4 +145,4 @@ def test_a_deliberately_slowed_motion_is_not_claimed_saturated(exact):
     sat = exact.slowed(1.05).saturation()
     assert sat.torque_saturated == 0.0
     assert sat.neither == pytest.approx(1.0)
-    assert sat.stretch == exact.solution.info["time_stretch"]
+    assert sat.stretch == exact.solution.info.time_stretch

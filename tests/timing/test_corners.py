@@ -24,6 +24,12 @@ from coordspace.timing.timescale import reachability_constraints
 A, B, C = (0.70, 0.30), (0.60, 0.00), (0.45, 0.05)
 
 
+def _unstretched(trajectory) -> float:
+    """The duration before the least slowdown [s]."""
+    value = trajectory.solution.info.duration_unstretched
+    return trajectory.duration if value is None else value
+
+
 def _demo_dict():
     with open(demo_scenario_path(), encoding="utf-8") as fh:
         return yaml.safe_load(fh)
@@ -62,8 +68,8 @@ def test_solo_motion_stops_at_the_corner_and_equals_the_two_segments(corner):
     assert report.continuity.corners == 1 and report.continuity.corner.size == 0.0
     # independent: a stop decouples the segments, T(A→B→C) = T(A→B) + T(B→C)
     parts = [time_scale(scenario_with(seg), SoloCurve(0)) for seg in ((A, B), (B, C))]
-    total = sum(p.solution.info.get("duration_unstretched", p.duration) for p in parts)
-    own = solo.solution.info.get("duration_unstretched", solo.duration)
+    total = sum(_unstretched(p) for p in parts)
+    own = _unstretched(solo)
     assert own == pytest.approx(total, rel=1e-7)
 
 
@@ -79,7 +85,7 @@ def test_along_the_diagonal_both_robots_stop_where_robot_1_turns(corner):
     assert report.passed, report
     # a coordination is never faster than either robot alone (corner stops included)
     solo = time_scale(corner, SoloCurve(0))
-    assert tr.duration >= solo.solution.info.get("duration_unstretched", solo.duration)
+    assert tr.duration >= _unstretched(solo)
 
 
 @pytest.mark.parametrize("method", ["reachability", "dynamic_programming"])
@@ -204,4 +210,4 @@ def test_default_is_exact_where_the_binding_limit_changes(variant, curve):
     scenario = scenario_from_dict(data)
     default = time_scale(scenario, CoordinationCurve.from_expression(curve))
     assert default.method == "integration" and default.audit().passed
-    assert default.solution.info["time_stretch"] - 1.0 <= 1e-6
+    assert default.solution.info.time_stretch - 1.0 <= 1e-6

@@ -95,7 +95,7 @@ def test_speeds_at_the_ends(demo):
     solution = solve_dynamic_programming(system_of(demo), 100, 400, x_start=4.0, x_end=1.0)
     assert solution.x[0] == pytest.approx(4.0) and solution.x[-1] == pytest.approx(1.0)
     assert solution.method == "dynamic_programming"
-    assert solution.info["n_sigma"] == 100 and solution.info["n_velocity"] == 400
+    assert solution.info.n_sigma == 100 and solution.info.n_velocity == 400
 
 
 def test_vertical_arm_whose_holding_torque_exceeds_its_limit(demo):

@@ -157,7 +157,7 @@ def test_velocity_limited_case_has_arcs_of_both_kinds(demo):
     m = len(system.limits.torque_lower)
     assert np.any(on_arc & (which < m))  # a joint velocity limit
     assert np.any(on_arc & (which >= m))  # a path-speed limit
-    assert any(p["kind"] == "velocity_limit" for p in solution.info["switching_points"])
+    assert any(p["kind"] == "velocity_limit" for p in solution.info.switching_points)
     assert np.all(solution.x <= x_vel * (1 + 1e-7))  # 1e-7: the coefficient splines
 
 
@@ -166,11 +166,11 @@ def test_tolerance_study(demo):
     coarse = solve_integration(system)
     fine = solve_integration(system, knot_tolerance=1e-8)
     fine_grid = solve_integration(system, knot_tolerance=1e-8, grid_points=1024)
-    assert fine.info["steps"] > 5 * coarse.info["steps"]
+    assert fine.info.steps > 5 * coarse.info.steps
     actual = abs(coarse.duration - fine_grid.duration)
     assert actual <= 1e-7 * fine_grid.duration
     # the error estimate bounds the actual error (coefficient splines aside, below)
-    assert abs(coarse.duration - fine.duration) <= coarse.info["error_estimate"] + 1e-12
+    assert abs(coarse.duration - fine.duration) <= coarse.info.error_estimate + 1e-12
     # coefficient splines: 256 vs 1024 samples
     assert abs(fine.duration - fine_grid.duration) <= 1e-7 * fine_grid.duration
 
@@ -179,13 +179,13 @@ def test_tolerance_study(demo):
 def test_touches_the_mvc_at_tangent_switching_points(demo):
     system = system_of(demo, WAVY)
     solution = solve_integration(system)
-    points = solution.info["switching_points"]
+    points = solution.info.switching_points
     assert [p["kind"] for p in points] == ["tangent", "tangent"]
     for p in points:
         k = int(np.argmin(np.abs(solution.sigma - p["sigma"])))
         assert solution.x[k] == pytest.approx(solution.max_velocity[k], rel=1e-9)
         assert 0 < p["sigma"] < 1
-    assert len(solution.info["control_switches"]) == 3  # β → α before each tangent and at the end
+    assert len(solution.info.control_switches) == 3  # β → α before each tangent and at the end
 
 
 @needs_reachability
@@ -289,7 +289,7 @@ def test_solution_is_consistent(demo):
     assert x[0] == 0.0 and x[-1] == 0.0 and np.all(x >= 0)
     assert np.all(x <= solution.max_velocity * (1 + 1e-9))
     np.testing.assert_allclose(solution.u, np.diff(x) / (2 * np.diff(s)))
-    assert solution.info["steps"] == len(s) - 1
+    assert solution.info.steps == len(s) - 1
     assert solution.ddsigma.shape == (len(s) - 1, 2)
 
 

@@ -169,7 +169,7 @@ def test_matches_toppra_on_demo(demo, scheme):
     sigma = np.linspace(0.0, 1.0, 1000)
     system, _, lc = problem(variant(demo), CoordinationCurve.from_expression("s1**2"), sigma)
     sol = check_against_toppra(system, lc, sigma, scheme)
-    assert sol.method == "reachability" and sol.info["scheme"] == scheme
+    assert sol.method == "reachability" and sol.info.scheme == scheme
     assert 0.4 < sol.duration < 0.6
 
 

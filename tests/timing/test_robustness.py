@@ -68,9 +68,9 @@ def test_the_exact_method_succeeds_and_needs_no_slowdown(seed):
         solution = solve_integration(CoupledSystem(scenario, curve))  # must not raise
         assert solution.sigma[0] == 0.0 and solution.sigma[-1] == 1.0, name
         default = time_scale(scenario, curve)
-        assert default.method == "integration" and "fallback" not in default.solution.info
+        assert default.method == "integration" and default.solution.info.fallback is None
         assert default.audit().passed, (name, default.audit())
-        assert default.solution.info["time_stretch"] - 1.0 <= 1e-6, name
+        assert default.solution.info.time_stretch - 1.0 <= 1e-6, name
         # against an independent method: the discretised TOPP-RA is slower, and not by much
         grid = time_scale(scenario, curve, method="reachability", gridpoints=2000)
         assert default.duration <= grid.duration * (1 + 1e-9), name
@@ -88,7 +88,7 @@ def test_auto_falls_back_when_the_exact_method_fails(monkeypatch, caplog):
     with caplog.at_level("WARNING", logger=timescale_module.__name__):
         tr = time_scale(scenario, curve)
     assert tr.method == "reachability" and tr.audit().passed
-    assert "integration failed" in tr.solution.info["fallback"]
+    assert "integration failed" in tr.solution.info.fallback
     assert "used reachability" in caplog.text
     with pytest.raises(InfeasibleError):  # asked for by name: no fallback
         time_scale(scenario, curve, method="integration")

@@ -29,7 +29,7 @@ def test_audit_passes_in_continuous_time(trajectory):
     assert report.passed and report.max_ratio <= 1 + 1e-9
     assert report.max_torque_ratio > 1 - 1e-6  # time-optimal: some torque reaches its limit
     assert trajectory.method == "integration"  # what "auto" uses
-    assert trajectory.solution.info["method_requested"] == "auto"
+    assert trajectory.solution.info.method_requested == "auto"
 
 
 def test_torques_are_the_arms_inverse_dynamics(demo, trajectory):

@@ -299,7 +299,7 @@ def plan(
         raise PlanningError("planner", "no candidate trajectory passes the continuous-time "
                             "audit", tuple((c.method, "fails its audit") for c in feasible))
     trajectory = best.trajectory
-    if trajectory.solution.info.get("method_requested") == "reachability":
+    if trajectory.solution.info.method_requested == "reachability":
         exact = _timed_exactly(scenario, best.curve, gridpoints)
         if exact is not None and exact.duration <= trajectory.duration:
             trajectory = exact

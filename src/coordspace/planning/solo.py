@@ -46,12 +46,13 @@ class SoloMotion:
         The exact method's duration agrees with the converged optimum to ~1e-8 relative, so
         it bounds every coordination's makespan from below; the motion itself may be slowed
         down by a hair (``duration`` ≥ ``optimum``). Where the exact method fell back to
-        reachability (``solution.info["fallback"]``; rare, at zero-inertia and singular
+        reachability (``solution.info.fallback``; rare, at zero-inertia and singular
         points it does not resolve) this is the discretised optimum, which lies above T_r*
         by about 0.1%.
         """
         sol = self.trajectory.solution
-        return float(sol.info.get("duration_unstretched", sol.duration))
+        unstretched = sol.info.duration_unstretched
+        return float(sol.duration if unstretched is None else unstretched)
 
 
 def solo_motions(scenario: Scenario, gridpoints: int = GRIDPOINTS,

@@ -3,7 +3,7 @@
 from coordspace.curves import CoordinationCurve, CurveSample
 from coordspace.timing.audit import AuditReport, ConstraintRatios, SaturationReport
 from coordspace.timing.constraints import LinearConstraints, linear_constraints
-from coordspace.timing.solution import InfeasibleError, PhaseSolution
+from coordspace.timing.solution import InfeasibleError, PhaseSolution, SolutionInfo
 from coordspace.timing.system import CoupledSystem, SystemLimits, SystemSample
 from coordspace.timing.timescale import METHODS, time_scale, timing_grid
 from coordspace.timing.trajectory import RobotMotion, Trajectory, TrajectorySample
@@ -20,6 +20,7 @@ __all__ = [
     "PhaseSolution",
     "RobotMotion",
     "SaturationReport",
+    "SolutionInfo",
     "SystemLimits",
     "SystemSample",
     "Trajectory",

@@ -224,7 +224,7 @@ class SaturationReport:
     """How often the paper's claim "at any time one joint is saturated" holds.
 
     Counted on the method's own motion, before the uniform stretch by k that made it meet
-    every limit between its knots (``solution.info["time_stretch"]``, see
+    every limit between its knots (``solution.info.time_stretch``, see
     :func:`~coordspace.timing.timescale.least_slowdown`): a stretch by k scales the dynamic
     part of every torque by 1/k², so a torque the method put on its limit sits about
     2(k − 1) below it in the exported motion (``shortfall`` says how far, exactly).

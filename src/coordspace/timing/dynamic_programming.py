@@ -37,7 +37,7 @@ import numpy as np
 
 from coordspace.exceptions import ModelError
 from coordspace.timing.constraints import velocity_bound
-from coordspace.timing.solution import InfeasibleError, PhaseSolution
+from coordspace.timing.solution import InfeasibleError, PhaseSolution, SolutionInfo
 
 __all__ = ["solve_dynamic_programming"]
 
@@ -223,9 +223,9 @@ def solve_dynamic_programming(
 
     Returns:
         The solution (method "dynamic_programming") with ``max_velocity`` at the knots;
-        ``info`` has ``n_sigma``, ``n_velocity`` and ``solve_time`` [s]. Its duration
-        converges at first order in Δσ and in Δσ̇ / Δσ (see the module notes: take
-        n_velocity several times n_sigma).
+        ``info`` (a :class:`SolutionInfo`) has ``n_sigma``, ``n_velocity`` and
+        ``solve_time`` [s]. Its duration converges at first order in Δσ and in Δσ̇ / Δσ
+        (see the module notes: take n_velocity several times n_sigma).
 
     Raises:
         InfeasibleError: No grid path meets the limits (with σ, s1, s2 and the binding
@@ -283,8 +283,8 @@ def solve_dynamic_programming(
     u = np.diff(x) / (2 * np.diff(sigma))
     return PhaseSolution(
         "dynamic_programming", sigma, x, u, max_velocity=y_max**2,
-        info={"n_sigma": int(n_sigma), "n_velocity": m,
-              "solve_time": time.perf_counter() - start_time})
+        info=SolutionInfo(n_sigma=int(n_sigma), n_velocity=int(m),
+                          solve_time=time.perf_counter() - start_time))
 
 
 def _row_names(limits) -> list[str]:

@@ -238,8 +238,9 @@ def solve_integration(
 
     Returns:
         The solution (method "integration"), knots at the accepted steps, σ̈ at both ends
-        of each stage (``solution.ddsigma``). ``info`` has ``switching_points`` (dicts of
-        σ, x and kind: "tangent", "discontinuity", "zero_inertia" or "velocity_limit"),
+        of each stage (``solution.ddsigma``). Its ``info`` (a :class:`SolutionInfo`) has
+        ``switching_points`` (dicts of σ, x and kind: "tangent", "discontinuity",
+        "zero_inertia" or "velocity_limit"),
         ``control_switches`` (σ where the motion meets B, σ̈ switching from β to α),
         ``steps``, ``error_estimate`` [s] (the difference from a Richardson-extrapolated
         chord time of the stages, plus the integration tolerance times the duration),
@@ -308,8 +309,8 @@ def solve_integration(
     # high-order estimate: its difference from the Hermite stages' own time
     richardson = float(np.sum(stage_durations(sigma, x)
                               - stage_errors(sigma, x, u_stage[0], u_stage[1])))
-    solution.info.update(
-        switching_points=switching, control_switches=control, steps=len(sigma) - 1,
+    return solution.with_info(
+        switching_points=tuple(switching), control_switches=tuple(control),
+        steps=len(sigma) - 1,
         error_estimate=float(abs(duration - richardson) + tolerance * duration),
         grid_points=len(sample.sigma), run_time=time.perf_counter() - start_time)
-    return solution

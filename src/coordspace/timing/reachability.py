@@ -38,7 +38,7 @@ from numba import njit
 
 from coordspace.exceptions import ModelError
 from coordspace.timing.constraints import LinearConstraints
-from coordspace.timing.solution import InfeasibleError, PhaseSolution
+from coordspace.timing.solution import InfeasibleError, PhaseSolution, SolutionInfo
 
 __all__ = ["SCHEMES", "solve_reachability"]
 
@@ -336,7 +336,7 @@ def solve_reachability(
         A :class:`PhaseSolution` (``method="reachability"``) with the controllable sets
         (N, 2) and ``max_velocity`` (N,): at each knot the largest x for which some u meets
         that knot's rows and x ≤ x_max (NaN where none does, inf where unbounded).
-        ``info`` has ``scheme`` and ``solve_time`` [s].
+        ``info`` (a :class:`SolutionInfo`) has ``scheme`` and ``solve_time`` [s].
 
     Raises:
         InfeasibleError: A controllable set is empty, x_start is not in the first one,
@@ -369,7 +369,7 @@ def solve_reachability(
         _raise(status, int(stuck[0]) if status == _OK else stage, tags, constraints.names,
                sigma, K, x_start, x_end, x_max, s)
     return PhaseSolution("reachability", sigma, x, u, controllable=K, max_velocity=mvc,
-                         info={"scheme": scheme, "solve_time": elapsed})
+                         info=SolutionInfo(scheme=scheme, solve_time=elapsed))
 
 
 def _describe(tag: int, names, sigma: np.ndarray, stage: int) -> tuple[str | None, str]:

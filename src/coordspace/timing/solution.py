@@ -23,15 +23,91 @@ Both kinds are continuous in σ and σ̇ at every knot; σ̈ may jump there.
 
 from __future__ import annotations
 
+import dataclasses
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from coordspace.exceptions import InfeasibleError
 
-__all__ = ["InfeasibleError", "PhaseSolution", "stage_durations", "stage_times"]
+__all__ = ["InfeasibleError", "PhaseSolution", "SolutionInfo", "stage_durations",
+           "stage_times"]
 
 
+@dataclass(frozen=True)
+class SolutionInfo:
+    """What is known about how a :class:`PhaseSolution` was found (immutable).
+
+    The first fields are set by :func:`~coordspace.timing.time_scale` for every method; the
+    others by one solver each and None from the others. A changed copy is made with
+    :func:`dataclasses.replace` (or :meth:`PhaseSolution.with_info`).
+
+    Attributes:
+        time_stretch: The uniform slowdown k ≥ 1 [−] applied to meet every limit on the
+            audit's dense states (σ̇ → σ̇/k, σ̈ → σ̈/k²); 1 when none was needed or none was
+            looked for.
+        duration_unstretched: The duration [s] before that slowdown, where k > 1; else None.
+        method_requested: The method asked of ``time_scale`` (e.g. ``"auto"``); None for
+            a solution not made by it.
+        fallback: Why ``auto`` replaced the integration by another method, and by which;
+            None where it did not.
+        continuous_iterations: Reachability in continuous time: how many times the stages
+            were tightened and the problem solved again [−].
+        scheme: Reachability: ``"interpolation"`` or ``"collocation"``.
+        solve_time: Reachability and dynamic programming: time of the solver itself [s].
+        n_sigma: Dynamic programming: σ grid points [−].
+        n_velocity: Dynamic programming: σ̇ levels per σ [−].
+        switching_points: Integration: where the motion switches, as dicts of ``sigma``,
+            ``x`` [1/s²] and ``kind`` (``"tangent"``, ``"discontinuity"``,
+            ``"zero_inertia"`` or ``"velocity_limit"``).
+        control_switches: Integration: σ where the motion meets the deceleration curve, σ̈
+            switching from β to α.
+        steps: Integration: accepted steps (stages) [−].
+        error_estimate: Integration: estimated error of the duration [s] (see
+            :func:`~coordspace.timing.integration.solve_integration`).
+        grid_points: Integration: σ samples of the coefficient splines [−].
+        run_time: Integration: time of the whole solver call [s].
+    """
+
+    time_stretch: float = 1.0
+    duration_unstretched: float | None = None
+    method_requested: str | None = None
+    fallback: str | None = None
+    continuous_iterations: int | None = None
+    scheme: str | None = None
+    solve_time: float | None = None
+    n_sigma: int | None = None
+    n_velocity: int | None = None
+    switching_points: tuple[dict, ...] | None = None
+    control_switches: tuple[float, ...] | None = None
+    steps: int | None = None
+    error_estimate: float | None = None
+    grid_points: int | None = None
+    run_time: float | None = None
+
+    def _lookup(self, key: str):
+        warnings.warn("SolutionInfo as a mapping (info[key], info.get(key), key in info) is "
+                      "deprecated: use its attributes", DeprecationWarning, stacklevel=3)
+        if key not in {f.name for f in dataclasses.fields(self)}:
+            return None
+        return getattr(self, key)
+
+    def get(self, key: str, default=None):
+        """Deprecated: the attribute ``key``, or ``default`` where it is None or unknown."""
+        value = self._lookup(key)
+        return default if value is None else value
+
+    def __getitem__(self, key: str):
+        """Deprecated: the attribute ``key``; KeyError where it is None or unknown."""
+        value = self._lookup(key)
+        if value is None:
+            raise KeyError(key)
+        return value
+
+    def __contains__(self, key: str) -> bool:
+        """Deprecated: whether the attribute ``key`` exists and is set (not None)."""
+        return self._lookup(key) is not None
 
 
 def stage_durations(sigma: np.ndarray, x: np.ndarray,
@@ -75,7 +151,8 @@ class PhaseSolution:
             where the method computes them (reachability), else None.
         max_velocity: The largest admissible σ̇² at the knots (the maximum-velocity curve),
             shape (K+1,), where the method computes it, else None.
-        info: Method-specific figures (iterations, error estimates, timings).
+        info: How it was found (:class:`SolutionInfo`: slowdown, method, the solver's
+            figures).
         ddsigma: σ̈ at the start and end of each stage [1/s²], shape (K, 2), for quintic
             stages; None for stages of constant σ̈.
     """
@@ -86,7 +163,7 @@ class PhaseSolution:
     u: np.ndarray
     controllable: np.ndarray | None = None
     max_velocity: np.ndarray | None = None
-    info: dict = field(default_factory=dict, compare=False)
+    info: SolutionInfo = field(default_factory=SolutionInfo, compare=False)
     ddsigma: np.ndarray | None = None
 
     @property
@@ -113,8 +190,12 @@ class PhaseSolution:
         """
         k2 = factor * factor
         return PhaseSolution(self.method, self.sigma, self.x / k2, self.u / k2,
-                             self.controllable, self.max_velocity, dict(self.info),
+                             self.controllable, self.max_velocity, self.info,
                              None if self.ddsigma is None else self.ddsigma / k2)
+
+    def with_info(self, **changes) -> PhaseSolution:
+        """The same solution with the fields ``changes`` of its :class:`SolutionInfo` set."""
+        return dataclasses.replace(self, info=dataclasses.replace(self.info, **changes))
 
     def state_at(self, t: np.ndarray, stage: np.ndarray | None = None
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

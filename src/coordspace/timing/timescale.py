@@ -12,9 +12,9 @@ fails, or its motion fails the audit or needs slowing down by more than 1e-5 (it
 exact along singular arcs of the torque-limited MVC, which curves that hold one robot still
 produce), ``auto`` also runs reachability (dynamic programming for non-linear constraints)
 and keeps the faster motion that passes the audit, logging a warning and recording why in
-``solution.info["fallback"]``. The integration's
+``solution.info.fallback``. The integration's
 and dynamic programming's results are then slowed down by the least factor that meets every
-limit on the audit's dense states (``solution.info["time_stretch"]``, ~1e-7 for the
+limit on the audit's dense states (``solution.info.time_stretch``, ~1e-7 for the
 integration).
 
 ``reachability`` (TOPP-RA) enforces the limits at both ends of every stage and then, by
@@ -140,8 +140,7 @@ def _continuous_reachability(system, cons, s, x0, x1, scheme, per_stage=10, iter
     for it in range(iterations):
         hi, lo, vel, worst = _excess(dense, stage, sol)
         if worst <= 1e-12:
-            sol.info["continuous_iterations"] = it
-            return sol
+            return sol.with_info(continuous_iterations=it)
         upper, lower, x_max = cons.upper.copy(), cons.lower.copy(), cons.x_max.copy()
         for side in (0, 1):  # both knots of each offending stage
             idx = np.arange(len(hi)) + side
@@ -151,8 +150,7 @@ def _continuous_reachability(system, cons, s, x0, x1, scheme, per_stage=10, iter
         cons = dataclasses.replace(cons, upper=upper, lower=lower,
                                    x_max=np.maximum(x_max, 0.0))
         sol = solve_reachability(cons, x_start=x0, x_end=x1, scheme=scheme, s=s)
-    sol.info["continuous_iterations"] = iterations
-    return sol
+    return sol.with_info(continuous_iterations=iterations)
 
 
 def time_scale(
@@ -175,7 +173,7 @@ def time_scale(
             ``"dynamic_programming"`` (the paper's method) or ``"auto"`` (see the module
             notes: the exact integration, or reachability where the curve stands still at
             an end). The method used is ``trajectory.method``, the one asked for
-            ``solution.info["method_requested"]``.
+            ``solution.info.method_requested``.
         gridpoints: Knots of the σ grid (reachability).
         start_speed: σ̇ at the start [1/s] (0: from rest).
         end_speed: σ̇ at the end [1/s] (0: to rest).
@@ -225,10 +223,8 @@ def time_scale(
                 note = f"integration {' '.join(failure.split())[:200]}; used {other}"
                 logger.warning("time scaling along %s: %s", curve.label,
                                note)
-                fallback.solution.info["fallback"] = note
-                trajectory = fallback
-    trajectory.solution.info["method_requested"] = method
-    return trajectory
+                trajectory = fallback.with_info(fallback=note)
+    return trajectory.with_info(method_requested=method)
 
 
 #: A slowdown above this after the integration means its stages missed the bang arcs
@@ -240,7 +236,7 @@ def _inexact(trajectory: Trajectory) -> str | None:
     """Why an integration result is not the exact optimum, or None when it is."""
     if not trajectory.audit().passed:
         return "gave a motion that fails the audit: " + "; ".join(trajectory.audit().failures)
-    stretch = trajectory.solution.info.get("time_stretch", 1.0) - 1.0
+    stretch = trajectory.solution.info.time_stretch - 1.0
     if stretch > _INEXACT_STRETCH:
         return f"needed slowing down by {stretch:.3g} to meet the limits"
     return None
@@ -291,8 +287,7 @@ def _at_rest_at_stops(solution: PhaseSolution, stops: np.ndarray) -> PhaseSoluti
         return solution
     x = solution.x.copy()
     x[at] = 0.0
-    return dataclasses.replace(solution, x=x, u=np.diff(x) / (2.0 * np.diff(solution.sigma)),
-                               info=dict(solution.info))
+    return dataclasses.replace(solution, x=x, u=np.diff(x) / (2.0 * np.diff(solution.sigma)))
 
 
 def least_slowdown(trajectory: Trajectory, per_stage: int = AUDIT_PER_STAGE,
@@ -306,7 +301,7 @@ def least_slowdown(trajectory: Trajectory, per_stage: int = AUDIT_PER_STAGE,
     raises torque–speed bounds, so a small k restores every limit. The audit's states are
     evaluated once; the ratios for each trial k follow from them without re-evaluating the
     system. k is found by bisection to ``precision`` and recorded in
-    ``solution.info["time_stretch"]`` (1 when nothing is exceeded); a violation that slowing
+    ``solution.info.time_stretch`` (1 when nothing is exceeded); a violation that slowing
     down cannot mend (e.g. a holding torque) is left for the audit to report.
     """
     states = trajectory.audit_states(per_stage)
@@ -314,8 +309,7 @@ def least_slowdown(trajectory: Trajectory, per_stage: int = AUDIT_PER_STAGE,
     sol = trajectory.solution
     first = worst_ratio(states, limits)
     if first <= 1.0:
-        sol.info["time_stretch"] = 1.0
-        return trajectory
+        return trajectory.with_info(time_stretch=1.0)
     # bisect on the violating states: slowing down moves each torque towards its value at
     # rest, c + (τ − c)/k² (a convex combination), so that limits met stay met (checked
     # on all the states at the end, and bisected on all of them where that fails)
@@ -325,11 +319,9 @@ def least_slowdown(trajectory: Trajectory, per_stage: int = AUDIT_PER_STAGE,
     if k is not None and worst_ratio(states, limits, k) > 1.0:
         k = _bisect_stretch(states, limits, first, precision)
     if k is None:
-        sol.info["time_stretch"] = 1.0
-        return trajectory  # cannot be mended by slowing down (e.g. gravity-bound)
-    slowed = trajectory.slowed(k)
-    slowed.solution.info.update(time_stretch=k, duration_unstretched=sol.duration)
-    return slowed
+        # cannot be mended by slowing down (e.g. gravity-bound)
+        return trajectory.with_info(time_stretch=1.0)
+    return trajectory.slowed(k).with_info(time_stretch=k, duration_unstretched=sol.duration)
 
 
 def _bisect_stretch(states, limits, first: float, precision: float) -> float | None:

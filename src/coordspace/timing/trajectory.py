@@ -7,6 +7,7 @@ motion anywhere, ``audit`` checks every limit on a dense resampling in continuou
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -158,6 +159,16 @@ class Trajectory:
         if side not in self._cache:
             self._cache[side] = self.system.evaluate(self.solution.sigma, side=side)
         return self._cache[side]
+
+    def with_info(self, **changes) -> Trajectory:
+        """The same motion with the fields ``changes`` of its solution's info set.
+
+        The info does not enter the motion, so what was computed (the system at the knots,
+        the audit's states and reports) is carried over.
+        """
+        out = dataclasses.replace(self, solution=self.solution.with_info(**changes))
+        out._cache.update(self._cache)
+        return out
 
     def slowed(self, factor: float) -> Trajectory:
         """The same motion along the curve with every time stretched by ``factor`` ≥ 1.
@@ -347,13 +358,13 @@ class Trajectory:
         A stage (between two knots) counts as saturated when a torque is at its limit
         (ratio ≥ 1 − tolerance) at its start or its end, both taken with the stage's σ̈;
         each stage weighs its duration. The ratios are those of the method's own motion,
-        before the uniform stretch k of ``solution.info["time_stretch"]`` (σ̇ k, σ̈ k²):
+        before the uniform stretch k of ``solution.info.time_stretch`` (σ̇ k, σ̈ k²):
         after it a torque the method drove at its limit sits ~2(k − 1) below it, which the
         report gives as ``shortfall``. A motion slowed down by other means (e.g.
         :meth:`slowed`) keeps the stretch of the method's, so it is not counted as saturated.
         """
         sol, knots, limits = self.solution, self.knots, self.system.limits
-        k = max(float(sol.info.get("time_stretch", 1.0)), 1.0)
+        k = max(float(sol.info.time_stretch), 1.0)
         stage = sol.stage_ddsigma
         starts = self.knot_sample("right").take(slice(None, -1))
         ends = self.knot_sample("left").take(slice(1, None))
