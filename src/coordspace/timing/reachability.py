@@ -32,6 +32,7 @@ holds to 1e-12 relative, the rows to round-off.
 from __future__ import annotations
 
 import time
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -61,81 +62,142 @@ _X_NONNEGATIVE, _X_MAX, _NEXT_LOWER, _NEXT_UPPER = -1, -2, -3, -4
 _OK, _EMPTY, _START_HIGH, _START_LOW, _UNBOUNDED, _END_HIGH = range(6)
 
 
+class RowCoefficients(NamedTuple):
+    """The rows' A u + B x + C at every knot, shape (N, K) each (u = σ̈, x = σ̇², [1/s²])."""
+
+    #: A: coefficient of u.
+    accel: np.ndarray
+    #: B: coefficient of x.
+    speed: np.ndarray
+    #: C: the constant term (the rows' units: N·m, rad/s², ...).
+    offset: np.ndarray
+
+
+class KnotRows(NamedTuple):
+    """What the kernel reads of :class:`LinearConstraints`, N knots and K rows."""
+
+    #: A, B, C at the knots (from the right: the start of a stage sees these).
+    right: RowCoefficients
+    #: A, B, C at the knots from the left (the end of a stage, interpolation scheme).
+    left: RowCoefficients
+    #: ℓ, shape (N, K) (−inf where none).
+    lower: np.ndarray
+    #: h, shape (N, K) (+inf where none).
+    upper: np.ndarray
+    #: Upper bound of x [1/s²], shape (N,) (inf where none).
+    x_max: np.ndarray
+    #: Per row, shape (K,): |coefficient of u| below this bounds x alone (from |A|).
+    accel_zero: np.ndarray
+    #: Per row, shape (K,): the same from |B|; for the end knot's rows, where u's coefficient
+    #: is A + 2Δ B, the threshold is accel_zero + 2Δ speed_zero.
+    speed_zero: np.ndarray
+
+
+class HalfPlanes(NamedTuple):
+    """The half-planes α u + β x ≤ γ of one stage (M slots each), and the projection's scratch."""
+
+    #: α: coefficient of u, shape (M,).
+    alpha: np.ndarray
+    #: β: coefficient of x, shape (M,).
+    beta: np.ndarray
+    #: γ: right-hand side, shape (M,).
+    gamma: np.ndarray
+    #: Magnitude of the terms of γ (|bound| + |C|), for the feasibility tolerance, shape (M,).
+    magnitude: np.ndarray
+    #: |α| at or below this: the half-plane bounds x alone, shape (M,).
+    zero: np.ndarray
+    #: What each half-plane is (4 k + 2 next + upper for row k, or a ``_X_…`` / ``_NEXT_…``
+    #: tag), int64, shape (M,).
+    tag: np.ndarray
+    #: Scratch: indices of the half-planes that bound u from below, int64, shape (M,).
+    lows: np.ndarray
+    #: Scratch: indices of those that bound u from above, int64, shape (M,).
+    highs: np.ndarray
+    #: The half-planes that make the lower end of x ([0:2]) and the upper end ([2:4]), or that
+    #: conflict when the set is empty; −1: none. int64, shape (4,).
+    binding: np.ndarray
+
+
 @njit(cache=True, inline="always", error_model="numpy")
-def _slack(al, be, gm, p, q, value):
+def _slack(planes, p, q, value):
     """Tolerance of a bound of x made by half-planes p and q (q < 0: by p alone)."""
+    alpha, beta, magnitude = planes.alpha, planes.beta, planes.magnitude
     if p < 0:
         return 0.0
     if q < 0:
-        return FEASIBILITY_TOLERANCE * gm[p] / abs(be[p])
-    ap, aq = al[p], al[q]
-    kap = abs(aq * be[p] - ap * be[q])
-    kmag = aq * abs(be[p]) - ap * abs(be[q])
-    return FEASIBILITY_TOLERANCE * (aq * gm[p] - ap * gm[q] + abs(value) * kmag) / kap
+        return FEASIBILITY_TOLERANCE * magnitude[p] / abs(beta[p])
+    alpha_p, alpha_q = alpha[p], alpha[q]
+    x_coef = abs(alpha_q * beta[p] - alpha_p * beta[q])
+    x_coef_size = alpha_q * abs(beta[p]) - alpha_p * abs(beta[q])
+    return FEASIBILITY_TOLERANCE * (alpha_q * magnitude[p] - alpha_p * magnitude[q]
+                                    + abs(value) * x_coef_size) / x_coef
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _project(al, be, ga, gm, thr, n, n_own, lows, highs, bind):
-    """Projection onto x of {(u, x) : al u + be x ≤ ga, h < n}.
+def _project(planes, n, n_own):
+    """Projection onto x of {(u, x) : α u + β x ≤ γ} over the first n half-planes.
 
-    gm holds the magnitude of each right-hand side (for the tolerance), thr the |α| below
-    which a half-plane bounds x alone. Returns (lo, hi, slack_lo, slack_hi, hi_own, empty),
-    hi_own the upper end for the first ``n_own`` half-planes alone. ``bind`` receives the
-    half-planes that make lo (bind[0:2]) and hi (bind[2:4]), or, when empty, that conflict.
+    Returns (lo, hi, slack_lo, slack_hi, hi_own, empty), hi_own the upper end for the first
+    ``n_own`` half-planes alone. ``planes.binding`` receives the half-planes that make lo
+    ([0:2]) and hi ([2:4]), or, when empty, that conflict.
     """
+    alpha, beta, gamma, magnitude = planes.alpha, planes.beta, planes.gamma, planes.magnitude
+    zero, lows, highs, bind = planes.zero, planes.lows, planes.highs, planes.binding
     lo, hi, hi_own = -np.inf, np.inf, np.inf
     bind[:] = -1
     n_lo = n_hi = 0
     for h in range(n):
-        a = al[h]
-        if a < -thr[h]:
+        alpha_h = alpha[h]
+        if alpha_h < -zero[h]:
             lows[n_lo] = h
             n_lo += 1
-        elif a > thr[h]:
+        elif alpha_h > zero[h]:
             highs[n_hi] = h
             n_hi += 1
         else:  # x alone
-            b = be[h]
-            if b != 0.0:
-                c = ga[h] / b
-                if b > 0.0:
-                    if c < hi:
-                        hi = c
+            beta_h = beta[h]
+            if beta_h != 0.0:
+                bound = gamma[h] / beta_h
+                if beta_h > 0.0:
+                    if bound < hi:
+                        hi = bound
                         bind[2], bind[3] = h, -1
                     if h < n_own:
-                        hi_own = min(hi_own, c)
-                elif c > lo:
-                    lo = c
+                        hi_own = min(hi_own, bound)
+                elif bound > lo:
+                    lo = bound
                     bind[0], bind[1] = h, -1
-            elif ga[h] < -FEASIBILITY_TOLERANCE * gm[h]:
+            elif gamma[h] < -FEASIBILITY_TOLERANCE * magnitude[h]:
                 bind[0], bind[1] = h, -1
                 return lo, hi, 0.0, 0.0, hi_own, True
     for jp in range(n_lo):
         p = lows[jp]
-        ap, bp, gp = al[p], be[p], ga[p]
+        alpha_p, beta_p, gamma_p = alpha[p], beta[p], gamma[p]
         own = p < n_own
         for jq in range(n_hi):
             q = highs[jq]
-            aq = al[q]
-            kap = aq * bp - ap * be[q]
-            rho = aq * gp - ap * ga[q]
-            if abs(kap) <= _PARALLEL * (aq * abs(bp) - ap * abs(be[q])):
-                if rho < -FEASIBILITY_TOLERANCE * (aq * gm[p] - ap * gm[q]):
+            alpha_q = alpha[q]
+            # eliminating u: x_coef x ≤ rhs
+            x_coef = alpha_q * beta_p - alpha_p * beta[q]
+            rhs = alpha_q * gamma_p - alpha_p * gamma[q]
+            if abs(x_coef) <= _PARALLEL * (alpha_q * abs(beta_p) - alpha_p * abs(beta[q])):
+                if rhs < -FEASIBILITY_TOLERANCE * (alpha_q * magnitude[p]
+                                                   - alpha_p * magnitude[q]):
                     bind[0], bind[1], bind[2], bind[3] = p, q, -1, -1
                     return lo, hi, 0.0, 0.0, hi_own, True
                 continue
-            # rho / kap bounds x from above for kap > 0, from below for kap < 0
-            if kap > 0.0:
-                if rho < hi * kap:
-                    hi = rho / kap
+            # rhs / x_coef bounds x from above for x_coef > 0, from below for x_coef < 0
+            if x_coef > 0.0:
+                if rhs < hi * x_coef:
+                    hi = rhs / x_coef
                     bind[2], bind[3] = p, q
-                if own and q < n_own and rho < hi_own * kap:
-                    hi_own = rho / kap
-            elif rho < lo * kap:
-                lo = rho / kap
+                if own and q < n_own and rhs < hi_own * x_coef:
+                    hi_own = rhs / x_coef
+            elif rhs < lo * x_coef:
+                lo = rhs / x_coef
                 bind[0], bind[1] = p, q
-    slack_lo = _slack(al, be, gm, bind[0], bind[1], lo)
-    slack_hi = _slack(al, be, gm, bind[2], bind[3], hi)
+    slack_lo = _slack(planes, bind[0], bind[1], lo)
+    slack_hi = _slack(planes, bind[2], bind[3], hi)
     if not lo > 0.0:
         lo = 0.0
     if lo > hi:
@@ -146,54 +208,65 @@ def _project(al, be, ga, gm, thr, n, n_own, lows, highs, bind):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _add_rows(al, be, ga, gm, thr, tg, n, i, A, B, C, lower, upper, du, nxt, thr_a, thr_b):
-    """Append the half-planes of knot i's rows, u entering with coefficient A + du B."""
-    for k in range(A.shape[1]):
-        a = A[i, k] + du * B[i, k]
-        zero = thr_a[k] + du * thr_b[k]
-        b = B[i, k]
-        c = C[i, k]
+def _add_rows(planes, n, i, coefficients, rows, du, at_next):
+    """Append the half-planes of knot i's rows, u entering with coefficient A + du B.
+
+    A, B, C come from ``coefficients`` (``rows.right`` or ``rows.left``); ``at_next`` (0 or
+    1: the stage's end knot) is recorded in the tags.
+    """
+    accel, speed, offset = coefficients.accel, coefficients.speed, coefficients.offset
+    for k in range(accel.shape[1]):
+        a = accel[i, k] + du * speed[i, k]
+        zero = rows.accel_zero[k] + du * rows.speed_zero[k]
+        b = speed[i, k]
+        c = offset[i, k]
         for side in range(2):
-            bound = upper[i, k] if side == 1 else lower[i, k]
+            bound = rows.upper[i, k] if side == 1 else rows.lower[i, k]
             if np.isfinite(bound):
                 sign = 1.0 if side == 1 else -1.0
-                al[n], be[n], ga[n] = sign * a, sign * b, sign * (bound - c)
-                gm[n], thr[n], tg[n] = abs(bound) + abs(c), zero, 4 * k + 2 * nxt + side
+                planes.alpha[n] = sign * a
+                planes.beta[n] = sign * b
+                planes.gamma[n] = sign * (bound - c)
+                planes.magnitude[n] = abs(bound) + abs(c)
+                planes.zero[n] = zero
+                planes.tag[n] = 4 * k + 2 * at_next + side
                 n += 1
     return n
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _add(al, be, ga, gm, thr, tg, n, a, b, g, tag):
-    al[n], be[n], ga[n], gm[n], thr[n], tg[n] = a, b, g, abs(g), 0.0, tag
+def _add(planes, n, alpha, beta, gamma, tag):
+    """Append the half-plane α u + β x ≤ γ (bounding x alone when α = 0)."""
+    planes.alpha[n], planes.beta[n], planes.gamma[n] = alpha, beta, gamma
+    planes.magnitude[n], planes.zero[n], planes.tag[n] = abs(gamma), 0.0, tag
     return n + 1
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _own(al, be, ga, gm, thr, tg, i, A, B, C, lower, upper, x_max, thr_a, thr_b):
+def _own(planes, i, rows):
     """Fill the half-planes of knot i alone (its rows, 0 ≤ x ≤ x_max); their count."""
-    n = _add_rows(al, be, ga, gm, thr, tg, 0, i, A, B, C, lower, upper, 0.0, 0, thr_a, thr_b)
-    n = _add(al, be, ga, gm, thr, tg, n, 0.0, -1.0, 0.0, _X_NONNEGATIVE)
-    if np.isfinite(x_max[i]):
-        n = _add(al, be, ga, gm, thr, tg, n, 0.0, 1.0, x_max[i], _X_MAX)
+    n = _add_rows(planes, 0, i, rows.right, rows, 0.0, 0)
+    n = _add(planes, n, 0.0, -1.0, 0.0, _X_NONNEGATIVE)
+    if np.isfinite(rows.x_max[i]):
+        n = _add(planes, n, 0.0, 1.0, rows.x_max[i], _X_MAX)
     return n
 
 
 @njit(cache=True, error_model="numpy")
-def _solve(sigma, A, B, C, AL, BL, CL, lower, upper, x_max, interp, x_start, x_end, thr_a,
-           thr_b):
-    """Backward and forward passes: (K, x, u, mvc, status, stage, tags)."""
-    n_knots, n_rows = A.shape
+def _solve(sigma, rows, interpolation, x_start, x_end):
+    """Backward and forward passes: (K, x, u, mvc, status, stage, tags).
+
+    ``rows`` is a :class:`KnotRows`; x_start, x_end < 0: free.
+    """
+    n_knots, n_rows = rows.right.accel.shape
+    x_max = rows.x_max
     size = 4 * n_rows + 4
-    al = np.empty(size)
-    be = np.empty(size)
-    ga = np.empty(size)
-    gm = np.empty(size)
-    thr = np.empty(size)
-    tg = np.empty(size, dtype=np.int64)
-    lows = np.empty(size, dtype=np.int64)
-    highs = np.empty(size, dtype=np.int64)
-    bind = np.empty(4, dtype=np.int64)
+    planes = HalfPlanes(np.empty(size), np.empty(size), np.empty(size), np.empty(size),
+                        np.empty(size), np.empty(size, dtype=np.int64),
+                        np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64),
+                        np.empty(4, dtype=np.int64))
+    alpha, beta, gamma, zero, tg = planes.alpha, planes.beta, planes.gamma, planes.zero, planes.tag
+    bind = planes.binding
     tags = np.full(4, _NONE, dtype=np.int64)
     # the rows' half-planes that involve u at each stage, for the forward pass
     row_a = np.empty((n_knots - 1, size))
@@ -205,9 +278,8 @@ def _solve(sigma, A, B, C, AL, BL, CL, lower, upper, x_max, interp, x_start, x_e
     u = np.full(n_knots - 1, np.nan)
     mvc = np.full(n_knots, np.nan)
     last = n_knots - 1
-    n = _own(al, be, ga, gm, thr, tg, last, A, B, C, lower, upper, x_max, thr_a, thr_b)
-    lo, hi, slack_lo, slack_hi, hi_own, empty = _project(al, be, ga, gm, thr, n, n, lows,
-                                                         highs, bind)
+    n = _own(planes, last, rows)
+    lo, hi, slack_lo, slack_hi, hi_own, empty = _project(planes, n, n)
     if not empty:
         mvc[last] = hi
     if x_end > x_max[last] * (1.0 + FEASIBILITY_TOLERANCE):
@@ -219,17 +291,15 @@ def _solve(sigma, A, B, C, AL, BL, CL, lower, upper, x_max, interp, x_start, x_e
     else:
         K[last, 0] = K[last, 1] = x_end
     for i in range(last - 1, -1, -1):
-        n_own = _own(al, be, ga, gm, thr, tg, i, A, B, C, lower, upper, x_max, thr_a, thr_b)
+        n_own = _own(planes, i, rows)
         d2 = 2.0 * (sigma[i + 1] - sigma[i])
         n = n_own
-        if interp:
-            n = _add_rows(al, be, ga, gm, thr, tg, n, i + 1, AL, BL, CL, lower, upper, d2, 1,
-                          thr_a, thr_b)
-        n = _add(al, be, ga, gm, thr, tg, n, -d2, -1.0, -K[i + 1, 0], _NEXT_LOWER)
+        if interpolation:
+            n = _add_rows(planes, n, i + 1, rows.left, rows, d2, 1)
+        n = _add(planes, n, -d2, -1.0, -K[i + 1, 0], _NEXT_LOWER)
         if np.isfinite(K[i + 1, 1]):
-            n = _add(al, be, ga, gm, thr, tg, n, d2, 1.0, K[i + 1, 1], _NEXT_UPPER)
-        lo, hi, slack_lo, slack_hi, hi_own, empty = _project(al, be, ga, gm, thr, n, n_own,
-                                                             lows, highs, bind)
+            n = _add(planes, n, d2, 1.0, K[i + 1, 1], _NEXT_UPPER)
+        lo, hi, slack_lo, slack_hi, hi_own, empty = _project(planes, n, n_own)
         if empty:
             for j in range(4):
                 if bind[j] >= 0:
@@ -238,8 +308,8 @@ def _solve(sigma, A, B, C, AL, BL, CL, lower, upper, x_max, interp, x_start, x_e
         K[i, 0], K[i, 1], mvc[i] = lo, hi, hi_own
         m = 0
         for h in range(n):
-            if tg[h] >= 0 and abs(al[h]) > thr[h]:
-                row_a[i, m], row_b[i, m], row_g[i, m] = al[h], be[h], ga[h]
+            if tg[h] >= 0 and abs(alpha[h]) > zero[h]:
+                row_a[i, m], row_b[i, m], row_g[i, m] = alpha[h], beta[h], gamma[h]
                 m += 1
         row_n[i] = m
     for j in range(4):
@@ -350,16 +420,19 @@ def solve_reachability(
     """
     sigma, (A, B, C, lower, upper), x_max = _check(constraints, x_start, x_end, scheme)
     left = constraints.left
-    AL, BL, CL = (A, B, C) if left is None else (
-        np.ascontiguousarray(a, dtype=float) for a in left)
+    right = RowCoefficients(A, B, C)
     none = ~(np.isfinite(lower) | np.isfinite(upper))
-    thr_a = ZERO_INERTIA * np.max(np.where(none, 0.0, np.abs(A)), axis=0, initial=0.0)
-    thr_b = ZERO_INERTIA * np.max(np.where(none, 0.0, np.abs(B)), axis=0, initial=0.0)
+    rows = KnotRows(
+        right=right,
+        left=right if left is None else RowCoefficients(
+            *(np.ascontiguousarray(a, dtype=float) for a in left)),
+        lower=lower, upper=upper, x_max=x_max,
+        accel_zero=ZERO_INERTIA * np.max(np.where(none, 0.0, np.abs(A)), axis=0, initial=0.0),
+        speed_zero=ZERO_INERTIA * np.max(np.where(none, 0.0, np.abs(B)), axis=0, initial=0.0))
     start = time.perf_counter()
     K, x, u, mvc, status, stage, tags = _solve(
-        sigma, A, B, C, AL, BL, CL, lower, upper, x_max, scheme == "interpolation",
-        -1.0 if x_start is None else float(x_start), -1.0 if x_end is None else float(x_end),
-        thr_a, thr_b)
+        sigma, rows, scheme == "interpolation",
+        -1.0 if x_start is None else float(x_start), -1.0 if x_end is None else float(x_end))
     elapsed = time.perf_counter() - start
     if status == _UNBOUNDED:
         raise ModelError("constraints", f"stage σ ∈ [{sigma[stage]:.6g}, {sigma[stage + 1]:.6g}]",
