@@ -31,6 +31,7 @@ breakpoints.
 from __future__ import annotations
 
 import time
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
@@ -130,49 +131,72 @@ def _max_speed(samples, limits) -> np.ndarray:
     return np.where(at_cap, caps, lo)
 
 
+class VelocityGrid(NamedTuple):
+    """The (σ, σ̇) grid and the admissible σ̈ at its nodes: N knots, at most M levels each."""
+
+    #: Knots σ_i, shape (N,).
+    sigma: np.ndarray
+    #: σ̇ of level j at knot i [1/s], shape (N, M) (only the first ``count[i]`` are used).
+    speed: np.ndarray
+    #: Levels at each knot, int64, shape (N,) (1 at the ends and where σ̇_max = 0).
+    count: np.ndarray
+    #: Spacing of the levels at each knot [1/s], shape (N,) (1 where there is one level).
+    spacing: np.ndarray
+    #: Least admissible σ̈ [1/s²] at each node with the coefficients from the right (the
+    #: start of a stage), shape (N, M); +inf where none is admissible.
+    accel_min_start: np.ndarray
+    #: Largest admissible σ̈ there [1/s²], shape (N, M); −inf where none is.
+    accel_max_start: np.ndarray
+    #: Least admissible σ̈ [1/s²] with the coefficients from the left (the end of a stage).
+    accel_min_end: np.ndarray
+    #: Largest admissible σ̈ [1/s²] with the coefficients from the left.
+    accel_max_end: np.ndarray
+
+
 @nb.njit(cache=True)
-def _range(sigma, y, count, dy, a_start, b_start, i, a):
-    """Levels b at knot i + 1 whose σ̈ from level a at knot i can lie in [α, β] of the start."""
-    d = sigma[i + 1] - sigma[i]
-    ya = y[i, a]
-    lo_u, hi_u = a_start[i, a], b_start[i, a]
-    x_hi = ya * ya + 2.0 * d * hi_u
-    if lo_u > hi_u or x_hi < 0:
+def _range(grid, i, a):
+    """Levels b at knot i + 1 whose σ̈ from level a at knot i can be admissible at the start."""
+    step = grid.sigma[i + 1] - grid.sigma[i]
+    count, spacing = grid.count, grid.spacing
+    speed_a = grid.speed[i, a]
+    accel_min, accel_max = grid.accel_min_start[i, a], grid.accel_max_start[i, a]
+    x_hi = speed_a * speed_a + 2.0 * step * accel_max
+    if accel_min > accel_max or x_hi < 0:
         return 0, -1
     if count[i + 1] == 1:
         return 0, 0
-    x_lo = max(ya * ya + 2.0 * d * lo_u, 0.0)
-    b0 = min(int(np.floor(np.sqrt(x_lo) / dy[i + 1])), count[i + 1] - 1)
-    b1 = min(int(np.ceil(np.sqrt(max(x_hi, 0.0)) / dy[i + 1])), count[i + 1] - 1)
-    return max(b0, 0), b1
+    x_lo = max(speed_a * speed_a + 2.0 * step * accel_min, 0.0)
+    first = min(int(np.floor(np.sqrt(x_lo) / spacing[i + 1])), count[i + 1] - 1)
+    last = min(int(np.ceil(np.sqrt(max(x_hi, 0.0)) / spacing[i + 1])), count[i + 1] - 1)
+    return max(first, 0), last
 
 
 @nb.njit(cache=True)
-def _admissible(sigma, y, a_start, b_start, a_end, b_end, i, a, b):
+def _admissible(grid, i, a, b):
     """Whether the transition (knot i, level a) → (knot i + 1, level b) meets the limits."""
-    ya, yb = y[i, a], y[i + 1, b]
-    if ya + yb <= 0.0:
+    speed_a, speed_b = grid.speed[i, a], grid.speed[i + 1, b]
+    if speed_a + speed_b <= 0.0:
         return False
-    u = (yb * yb - ya * ya) / (2.0 * (sigma[i + 1] - sigma[i]))
-    tol = 1e-9 * (1.0 + abs(u))
-    return (a_start[i, a] - tol <= u <= b_start[i, a] + tol
-            and a_end[i + 1, b] - tol <= u <= b_end[i + 1, b] + tol)
+    accel = (speed_b * speed_b - speed_a * speed_a) / (2.0 * (grid.sigma[i + 1] - grid.sigma[i]))
+    tol = 1e-9 * (1.0 + abs(accel))
+    return (grid.accel_min_start[i, a] - tol <= accel <= grid.accel_max_start[i, a] + tol
+            and grid.accel_min_end[i + 1, b] - tol <= accel <= grid.accel_max_end[i + 1, b] + tol)
 
 
 @nb.njit(cache=True)
-def _last_reachable(sigma, y, count, dy, a_start, b_start, a_end, b_end):
+def _last_reachable(grid):
     """Index of the last knot that some grid path from the start reaches."""
-    n = y.shape[0]
-    reach = np.zeros(y.shape, dtype=np.bool_)
+    n = grid.speed.shape[0]
+    reach = np.zeros(grid.speed.shape, dtype=np.bool_)
     reach[0, 0] = True
     for i in range(n - 1):
         any_next = False
-        for a in range(count[i]):
+        for a in range(grid.count[i]):
             if not reach[i, a]:
                 continue
-            b0, b1 = _range(sigma, y, count, dy, a_start, b_start, i, a)
-            for b in range(b0, b1 + 1):
-                if _admissible(sigma, y, a_start, b_start, a_end, b_end, i, a, b):
+            first, last = _range(grid, i, a)
+            for b in range(first, last + 1):
+                if _admissible(grid, i, a, b):
                     reach[i + 1, b] = True
                     any_next = True
         if not any_next:
@@ -181,22 +205,22 @@ def _last_reachable(sigma, y, count, dy, a_start, b_start, a_end, b_end):
 
 
 @nb.njit(cache=True)
-def _solve(sigma, y, count, dy, a_start, b_start, a_end, b_end):
-    """Backward DP: cost-to-go and best successor of every (knot, level)."""
-    n, m = y.shape
+def _solve(grid):
+    """Backward DP: cost-to-go [s] and best successor level of every (knot, level)."""
+    sigma, speed, count = grid.sigma, grid.speed, grid.count
+    n, m = speed.shape
     cost = np.full((n, m), np.inf)
     best = np.full((n, m), -1, dtype=np.int64)
     for j in range(count[n - 1]):
         cost[n - 1, j] = 0.0
     for i in range(n - 2, -1, -1):
-        d = sigma[i + 1] - sigma[i]
+        step = sigma[i + 1] - sigma[i]
         for a in range(count[i]):
-            b0, b1 = _range(sigma, y, count, dy, a_start, b_start, i, a)
-            for b in range(b0, b1 + 1):
-                if cost[i + 1, b] == np.inf or not _admissible(
-                        sigma, y, a_start, b_start, a_end, b_end, i, a, b):
+            first, last = _range(grid, i, a)
+            for b in range(first, last + 1):
+                if cost[i + 1, b] == np.inf or not _admissible(grid, i, a, b):
                     continue
-                total = 2.0 * d / (y[i, a] + y[i + 1, b]) + cost[i + 1, b]
+                total = 2.0 * step / (speed[i, a] + speed[i + 1, b]) + cost[i + 1, b]
                 if total < cost[i, a]:
                     cost[i, a] = total
                     best[i, a] = b
@@ -267,11 +291,11 @@ def solve_dynamic_programming(
     y = y_max[:, None] * np.linspace(0.0, 1.0, m)[None, :]
     y[0, 0], y[-1, 0] = np.sqrt(x_start), np.sqrt(x_end)
     dy = np.where(y_max > 0, y_max / (m - 1), 1.0)
-    a_start, b_start = _accel_bounds(right_sample, limits, y)[:2]
-    a_end, b_end = _accel_bounds(left_sample, limits, y)[:2]
-    cost, best = _solve(sigma, y, count, dy, a_start, b_start, a_end, b_end)
+    grid = VelocityGrid(sigma, y, count, dy, *_accel_bounds(right_sample, limits, y)[:2],
+                        *_accel_bounds(left_sample, limits, y)[:2])
+    cost, best = _solve(grid)
     if not np.isfinite(cost[0, 0]):
-        i = _last_reachable(sigma, y, count, dy, a_start, b_start, a_end, b_end)
+        i = _last_reachable(grid)
         raise _fail(system, sigma[i], "the σ̇ grid", "no admissible transition on the "
                     f"grid beyond this knot (n_sigma = {n_sigma}, n_velocity = {n_velocity}"
                     "; a finer grid may succeed)")
