@@ -52,10 +52,16 @@ from coordspace.timing.integration_passes import (
     OK,
     START_TOO_FAST,
     TOO_MANY,
+    ForwardKnots,
     backward_pass,
     forward_pass,
 )
-from coordspace.timing.integration_steps import dopri_step, stage_errors
+from coordspace.timing.integration_steps import (
+    KnotCurve,
+    StepTolerances,
+    dopri_step,
+    stage_errors,
+)
 from coordspace.timing.phase_plane import (
     TORQUE,
     accel_bounds,
@@ -72,9 +78,9 @@ from coordspace.timing.switching import classify
 __all__ = ["solve_integration"]
 
 
-def _arrays(cap: int, floats: int, ints: int) -> list:
-    return [np.empty(cap) for _ in range(floats)] + [np.empty(cap, dtype=np.int64)
-                                                      for _ in range(ints)]
+def _forward_buffers(cap: int) -> ForwardKnots:
+    return ForwardKnots(*(np.empty(cap) for _ in range(4)),
+                        *(np.empty(cap, dtype=np.int64) for _ in range(2)))
 
 
 class _Full(Exception):
@@ -84,25 +90,28 @@ class _Full(Exception):
 def _phase(system, model, breaks, lo, hi, xs, xe, tolerance, knot_tolerance, x_ref, cap):
     """The motion between two stops (ends or corners): knots, stage σ̈, switching points."""
     empty = np.empty(0)
+    tolerances = StepTolerances(tolerance, knot_tolerance, x_ref, 0.05)
     switching, control = [], []
     if xs > mvc(model, lo, scratch(model))[0] * (1 + 1e-9):
         _check(system, model, START_TOO_FAST, lo)
     # 1. forward from the start with σ̈ = β until the MVC
-    fwd = _arrays(cap, 4, 2)
-    nf, _, _, status, _ = forward_pass(model, breaks, empty, empty, empty, empty, empty, lo, hi,
-                                       xs, False, tolerance, knot_tolerance, x_ref, 0.05, *fwd)
+    fwd = _forward_buffers(cap)
+    nf, _, _, status, _ = forward_pass(model, breaks, KnotCurve(empty, empty, empty, empty, empty),
+                                       lo, hi, xs, False, tolerances, fwd)
     _check(system, model, status, hi)
-    fs, fx, f0, f1 = fwd[0][:nf], fwd[1][:nf], fwd[2][:nf - 1], fwd[3][:nf - 1]
+    fs, fx, f0, f1 = fwd.sigma[:nf], fwd.x[:nf], fwd.accel_start[:nf - 1], fwd.accel_end[:nf - 1]
     if fs[-1] >= hi and fx[-1] < xe * (1.0 - 1e-6) - 1e-12 * x_ref:
         _check(system, model, END_UNREACHABLE, hi)
     # 2. backward from the end: B, down to where it meets the forward curve
-    back = (np.empty(cap), np.empty(cap), np.empty(cap, dtype=np.int64), np.empty(cap),
-            np.empty(cap))
-    nb_, status, meet = backward_pass(model, breaks, lo, hi, xe, tolerance, knot_tolerance, x_ref,
-                                      0.05, fs, fx, f0, f1, *back)
+    # B's buffers, in the sweep's (descending) order: accel_start at each stage's upper end
+    back = KnotCurve(np.empty(cap), np.empty(cap), np.empty(cap), np.empty(cap),
+                     np.empty(cap, dtype=np.int64))
+    nb_, status, meet = backward_pass(model, breaks, lo, hi, xe, tolerances,
+                                      KnotCurve(fs, fx, f0, f1, np.empty(0, dtype=np.int64)), back)
     _check(system, model, status, meet)
-    bs, bx = back[0][:nb_][::-1].copy(), back[1][:nb_][::-1].copy()
-    bt, b0, b1 = (a[:nb_ - 1][::-1].copy() for a in (back[2], back[4], back[3]))
+    bs, bx = back.sigma[:nb_][::-1].copy(), back.x[:nb_][::-1].copy()
+    bt, b0, b1 = (a[:nb_ - 1][::-1].copy()
+                  for a in (back.stage_type, back.accel_end, back.accel_start))
     # the forward curve up to the meeting point, its last step ending there
     k = int(np.searchsorted(fs, meet, side="left")) - 1
     if k >= 0 and meet > fs[k] and k == len(fs) - 1:
@@ -122,21 +131,20 @@ def _phase(system, model, breaks, lo, hi, xs, xe, tolerance, knot_tolerance, x_r
     bx[0] = head[1][-1]
     control.append(float(meet))
     # 3. on from the meeting point along B, leaving it with σ̈ = β where it can
-    fwd = _arrays(cap, 4, 2)
+    fwd = _forward_buffers(cap)
     n, n_leave, n_meet, status, where = forward_pass(
-        model, breaks, bs, bx, bt, b0, b1, meet, hi, bx[0], True, tolerance, knot_tolerance,
-        x_ref, 0.05, *fwd)
+        model, breaks, KnotCurve(bs, bx, b0, b1, bt), meet, hi, bx[0], True, tolerances, fwd)
     _check(system, model, status, where)
-    ks = np.concatenate((head[0][:-1], fwd[0][:n]))
-    kx = np.concatenate((head[1][:-1], fwd[1][:n]))
+    ks = np.concatenate((head[0][:-1], fwd.sigma[:n]))
+    kx = np.concatenate((head[1][:-1], fwd.x[:n]))
     k_0 = len(head[0]) - 1
-    for i in fwd[4][:n_leave]:
+    for i in fwd.leaves[:n_leave]:
         at = k_0 + abs(int(i))
         kind = "velocity_limit" if i < 0 else classify(model, float(ks[at]), breaks)
         switching.append({"sigma": float(ks[at]), "x": float(kx[at]), "kind": kind})
-    control += [float(ks[k_0 + i]) for i in fwd[5][:n_meet]]
-    u0 = np.concatenate((head[2], fwd[2][:n - 1]))
-    u1 = np.concatenate((head[3], fwd[3][:n - 1]))
+    control += [float(ks[k_0 + i]) for i in fwd.meets[:n_meet]]
+    u0 = np.concatenate((head[2], fwd.accel_start[:n - 1]))
+    u1 = np.concatenate((head[3], fwd.accel_end[:n - 1]))
     keep = np.flatnonzero(np.diff(ks) > 0)
     knots = np.stack((ks[np.append(keep, len(ks) - 1)], kx[np.append(keep, len(ks) - 1)]))
     return knots, np.stack((u0[keep], u1[keep])), switching, control

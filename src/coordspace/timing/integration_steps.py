@@ -10,6 +10,7 @@ the time error of the stage representation (x linear between knots, :func:`chord
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
@@ -20,6 +21,8 @@ from coordspace.timing.phase_plane import accel_bounds, mvc_at
 __all__ = [
     "FREE_STAGE",
     "MVC_STAGE",
+    "KnotCurve",
+    "StepTolerances",
     "bang_slope",
     "chord_error",
     "curve_value",
@@ -31,6 +34,39 @@ __all__ = [
     "step_errors",
     "step_factor",
 ]
+
+
+class StepTolerances(NamedTuple):
+    """Error control of the sweeps' steps."""
+
+    #: Relative integration error per unit step (of x_ref).
+    ode: float
+    #: Time error [s] per unit time of a stage taken with x linear (:func:`chord_error`).
+    knot: float
+    #: Scale of x = σ̇² [1/s²] for the absolute errors.
+    x_ref: float
+    #: Longest step in σ.
+    h_max: float
+
+
+class KnotCurve(NamedTuple):
+    """A curve of knots in the (σ, x = σ̇²) plane, as a sweep integrated it; n knots.
+
+    The forward curve F has no stage types (an empty array); the braking curve B has one per
+    stage (FREE_STAGE or MVC_STAGE). Empty arrays throughout: no curve (the cap is the MVC).
+    """
+
+    #: σ of the knots, shape (n,), in the curve's order (ascending, or descending while the
+    #: backward sweep fills it).
+    sigma: np.ndarray
+    #: x = σ̇² [1/s²] at the knots, shape (n,).
+    x: np.ndarray
+    #: σ̈ [1/s²] at the first knot of each stage (in the curve's order), shape (n − 1,).
+    accel_start: np.ndarray
+    #: σ̈ [1/s²] at the last knot of each stage, shape (n − 1,).
+    accel_end: np.ndarray
+    #: Stage types (int64, FREE_STAGE or MVC_STAGE), shape (n − 1,), or empty for F.
+    stage_type: np.ndarray
 
 
 @nb.njit(cache=True)
@@ -63,16 +99,16 @@ def dopri_step(model, f, sigma, x, k1, h, d):
 
 
 @nb.njit(cache=True)
-def step_errors(model, f, s, x, k1, h, d, tol, ktol, x_ref):
+def step_errors(model, f, s, x, k1, h, d, tolerances):
     """A step of length h in direction d, and its errors relative to their tolerances.
 
     The integration error is per unit step, with the step floored at 1e-3, so that the √x
     terms of viscous friction at x = 0 do not stall the start.
     """
     x1, k7, err = dopri_step(model, f, s, x, k1, d * h, d)
-    e_ode = abs(err) / (tol * x_ref * max(h, 1e-3))
+    e_ode = abs(err) / (tolerances.ode * tolerances.x_ref * max(h, 1e-3))
     xm = hermite_mid(h, x, x1, k1, k7)
-    e_knot = abs(chord_error(h, x, xm, x1)) / (ktol * stage_time(h, x, x1))
+    e_knot = abs(chord_error(h, x, xm, x1)) / (tolerances.knot * stage_time(h, x, x1))
     return x1, k7, e_ode, e_knot
 
 
@@ -125,17 +161,18 @@ FREE_STAGE, MVC_STAGE = 0, 1
 
 
 @nb.njit(cache=True)
-def curve_value(model, f, cs, cx, c0, c1, ctype, sigma, lo, hi):
+def curve_value(model, f, curve, sigma, lo, hi):
     """x at σ on a curve of knots, as its sweep integrated it.
 
-    The forward curve F (``ctype`` empty) was integrated up from each stage's lower knot with
-    σ̈ = β (beyond its last knot, where it reached the MVC, it is the MVC), the braking curve B
-    down from each stage's upper knot with σ̈ = α (``ctype``
-    FREE_STAGE) or along the MVC (MVC_STAGE); one Dormand–Prince step from that knot gives
-    its value to the sweeps' tolerance, where a cubic Hermite of the knots would be off by
-    O(h⁴) (~1e-8 of x on long stages) — enough to make a short stage that starts where two
-    curves meet inconsistent (σ̈ off by that error / the stage's length).
+    ``curve`` is a :class:`KnotCurve`. The forward curve F (no stage types) was integrated
+    up from each stage's lower knot with σ̈ = β (beyond its last knot, where it reached the
+    MVC, it is the MVC), the braking curve B down from each stage's upper knot with σ̈ = α
+    (stage type FREE_STAGE) or along the MVC (MVC_STAGE); one Dormand–Prince step from that
+    knot gives its value to the sweeps' tolerance, where a cubic Hermite of the knots would be
+    off by O(h⁴) (~1e-8 of x on long stages) — enough to make a short stage that starts where
+    two curves meet inconsistent (σ̈ off by that error / the stage's length).
     """
+    cs, cx, ctype = curve.sigma, curve.x, curve.stage_type
     if len(ctype) == 0 and sigma > cs[-1]:
         return mvc_at(model, sigma, f, lo, hi)  # F ended on the MVC: it goes on along it
     j = min(max(np.searchsorted(cs, sigma, side="right") - 1, 0), len(cs) - 2)
@@ -144,41 +181,42 @@ def curve_value(model, f, cs, cx, c0, c1, ctype, sigma, lo, hi):
     if len(ctype) == 0:
         if sigma == cs[j]:
             return cx[j]
-        return dopri_step(model, f, cs[j], cx[j], 2.0 * c0[j], sigma - cs[j], 1)[0]
+        return dopri_step(model, f, cs[j], cx[j], 2.0 * curve.accel_start[j], sigma - cs[j], 1)[0]
     if ctype[j] == MVC_STAGE:
         return mvc_at(model, sigma, f, lo, hi)
     if sigma == cs[j + 1]:
         return cx[j + 1]
-    return dopri_step(model, f, cs[j + 1], cx[j + 1], 2.0 * c1[j], sigma - cs[j + 1], -1)[0]
+    return dopri_step(model, f, cs[j + 1], cx[j + 1], 2.0 * curve.accel_end[j],
+                      sigma - cs[j + 1], -1)[0]
 
 
 @nb.njit(cache=True)
-def _gap(model, f, sigma, x, lo, hi, bs, bx, b0, b1, bt):
+def _gap(model, f, sigma, x, lo, hi, cap):
     """x minus its cap: the MVC (empty curve), F (backward) or B (forward)."""
-    if len(bs) > 1:
-        return x - curve_value(model, f, bs, bx, b0, b1, bt, sigma, lo, hi)
+    if len(cap.sigma) > 1:
+        return x - curve_value(model, f, cap, sigma, lo, hi)
     return x - mvc_at(model, sigma, f, lo, hi)
 
 
 @nb.njit(cache=True)
-def locate_cap(model, f, s, x, k1, h, d, lo, hi, bs, bx, b0, b1, bt, x_ref):
+def locate_cap(model, f, s, x, k1, h, d, lo, hi, cap, x_ref):
     """Bracket [ha, hb] of the step length at which the step reaches its cap (Illinois).
 
+    ``cap`` is a :class:`KnotCurve` (F or B), or one with empty arrays for the MVC.
     For the MVC, ha lies below it and hb above; for a curve of knots (F or B) the point on
     it is returned as both ends as soon as it is found to 1e-14 · x_ref.
     """
     ha, hb = 0.0, h
-    pa = _gap(model, f, s, x, lo, hi, bs, bx, b0, b1, bt)
-    pb = _gap(model, f, s + d * h, dopri_step(model, f, s, x, k1, d * h, d)[0], lo, hi, bs, bx,
-              b0, b1, bt)
+    pa = _gap(model, f, s, x, lo, hi, cap)
+    pb = _gap(model, f, s + d * h, dopri_step(model, f, s, x, k1, d * h, d)[0], lo, hi, cap)
     side = 0
     for _ in range(100):
         hc = hb - pb * (hb - ha) / (pb - pa) if pb != pa else 0.5 * (ha + hb)
         if not (ha < hc < hb):
             hc = 0.5 * (ha + hb)
-        pc = _gap(model, f, s + d * hc, dopri_step(model, f, s, x, k1, d * hc, d)[0], lo, hi, bs,
-                  bx, b0, b1, bt)
-        if abs(pc) < 1e-14 * x_ref and len(bs) > 1:
+        pc = _gap(model, f, s + d * hc, dopri_step(model, f, s, x, k1, d * hc, d)[0], lo, hi,
+                  cap)
+        if abs(pc) < 1e-14 * x_ref and len(cap.sigma) > 1:
             return hc, hc  # on a curve: its callers take this point (the bracket may be wide)
         if pc > 0:
             hb, pb = hc, pc
