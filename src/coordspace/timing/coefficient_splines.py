@@ -137,7 +137,8 @@ def _not_a_knot(y, h):
 @nb.njit(cache=True)
 def fields(model, sigma, out):
     """Interpolated a, b, c (no Coulomb), v, q', q'' of every joint and s' of both robots."""
-    table, lo, step, first, count = model[0], model[1], model[2], model[3], model[4]
+    table, lo, step = model.table, model.piece_start, model.piece_step
+    first, count = model.piece_first, model.piece_count
     p = 0
     while p < len(lo) - 1 and sigma >= lo[p + 1]:
         p += 1
@@ -153,7 +154,8 @@ def fields(model, sigma, out):
 @nb.njit(cache=True)
 def field_slope(model, sigma, k):
     """d/dσ of field k at σ (from its spline)."""
-    table, lo, step, first, count = model[0], model[1], model[2], model[3], model[4]
+    table, lo, step = model.table, model.piece_start, model.piece_step
+    first, count = model.piece_first, model.piece_count
     p = 0
     while p < len(lo) - 1 and sigma >= lo[p + 1]:
         p += 1

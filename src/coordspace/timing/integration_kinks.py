@@ -68,7 +68,7 @@ def _bound(model, f, k, x, upper):
 @nb.njit(cache=True)
 def _cap(model, f, kind, which):
     """σ̇² allowed by one velocity-type limit (kind, index) at the fields ``f`` (inf: none)."""
-    joint, robot = model[5], model[6]
+    joint, robot = model.joint, model.robot
     m = joint.shape[0]
     y = np.inf
     if kind == PATH_SPEED:
@@ -90,7 +90,7 @@ def _cap(model, f, kind, which):
 @nb.njit(cache=True)
 def _cap_ddsigma(model, f, sigma, kind, which, x):
     """σ̈ = x'/2 sliding along one velocity-type cap x = (limit / g)²: x' = −2 x g' / g."""
-    m = model[5].shape[0]
+    m = model.joint.shape[0]
     k = 6 * m + which if kind == PATH_SPEED else 4 * m + which
     return -x * field_slope(model, sigma, k) / f[k]
 

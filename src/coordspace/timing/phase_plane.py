@@ -15,14 +15,15 @@ A_k = 0 (zero-inertia points) constrain x alone. Every bound is a quadratic in y
 A_k, so the maximum-velocity curve (MVC) — the largest x with α ≤ β, capped by the velocity
 and path-speed limits — is the smallest positive root of the pairwise differences, exactly.
 
-A *model* is the tuple :func:`build_model` returns: the coefficient splines of
-:mod:`~coordspace.timing.coefficient_splines`, then the per-joint limits (M, 10), the robots'
-path-speed limits and path lengths (2, 2) and whether acceleration limits apply.
+A *model* is the :class:`PhaseModel` that :func:`build_model` returns: the coefficient
+splines of :mod:`~coordspace.timing.coefficient_splines`, then the per-joint limits (M, 10),
+the robots' path-speed limits and path lengths (2, 2) and whether acceleration limits apply.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
@@ -39,6 +40,7 @@ __all__ = [
     "TORQUE",
     "TORQUE_SPEED",
     "VELOCITY",
+    "PhaseModel",
     "above",
     "accel_bounds",
     "build_model",
@@ -57,6 +59,29 @@ _TL, _TU, _W, _VL, _VU, _AL, _AU, _FC, _AEPS, _DEPS = range(10)
 TORQUE, VELOCITY, PATH_SPEED, TORQUE_SPEED = 0, 1, 2, 3
 
 
+class PhaseModel(NamedTuple):
+    """What the phase-plane kernels read of a coupled system (M joints, P smooth pieces)."""
+
+    #: Cubic coefficients of the fields (a, b, c without Coulomb, v, q', q'' per joint, then
+    #: s' of both robots) on every interval of every piece, shape (R, 6 M + 2, 4).
+    table: np.ndarray
+    #: First σ of each piece, shape (P,).
+    piece_start: np.ndarray
+    #: Grid step in σ of each piece, shape (P,).
+    piece_step: np.ndarray
+    #: Index of each piece's first interval in ``table``, int64, shape (P,).
+    piece_first: np.ndarray
+    #: Number of intervals of each piece, int64, shape (P,).
+    piece_count: np.ndarray
+    #: Per-joint limits, shape (M, 10), columns ``_TL`` … ``_DEPS`` (torque, 1/no-load speed
+    #: [s/rad], velocity, acceleration, Coulomb friction, zero thresholds of a and q').
+    joint: np.ndarray
+    #: Per robot, shape (2, 2): path-speed limit [m/s] and path length [m].
+    robot: np.ndarray
+    #: 1 when joint-acceleration limits apply, else 0 (int64).
+    has_acceleration: np.int64
+
+
 def build_model(system, grid_points: int = 400):
     """Spline tables of the coefficients and the limits, for the kernels.
 
@@ -65,7 +90,7 @@ def build_model(system, grid_points: int = 400):
         grid_points: Number of σ samples over [0, 1] (shared among the smooth pieces).
 
     Returns:
-        ``(model, sample, breaks)``: the kernel tuple, the :class:`SystemSample` at the grid
+        ``(model, sample, breaks)``: the :class:`PhaseModel`, the :class:`SystemSample` at the grid
         (one vectorised evaluation) and the σ breakpoints.
     """
     splines, sample, breaks = build_splines(system, grid_points)
@@ -85,20 +110,20 @@ def build_model(system, grid_points: int = 400):
     robot = np.empty((2, 2))
     robot[:, 0] = limits.path_speed
     robot[:, 1] = limits.path_length
-    model = (*splines, joint, robot, np.int64(1 if limits.has_acceleration else 0))
+    model = PhaseModel(*splines, joint, robot, np.int64(1 if limits.has_acceleration else 0))
     return model, sample, breaks
 
 
 @nb.njit(cache=True)
 def scratch(model):
     """Work array of the kernels: the fields, then room for :func:`mvc`."""
-    return np.empty(model[0].shape[1] + 14 * model[5].shape[0])
+    return np.empty(model.table.shape[1] + 14 * model.joint.shape[0])
 
 
 @nb.njit(cache=True)
 def _row(model, f, k, x, y):
     """(A, B, lower, upper) of constraint row k at (x, y = √x)."""
-    joint = model[5]
+    joint = model.joint
     m = joint.shape[0]
     if k < m:
         dq = f[4 * m + k]
@@ -118,9 +143,9 @@ def accel_bounds(model, f, x):
     Returns:
         ``(alpha, beta, lower_row, upper_row, violated_row)`` (violated_row −1 when none).
     """
-    joint = model[5]
+    joint = model.joint
     m = joint.shape[0]
-    rows = 2 * m if model[7] else m
+    rows = 2 * m if model.has_acceleration else m
     y = math.sqrt(max(x, 0.0))
     alpha, beta = -np.inf, np.inf
     ilo, ihi, bad = -1, -1, -1
@@ -143,7 +168,7 @@ def accel_bounds(model, f, x):
 @nb.njit(cache=True)
 def velocity_cap(model, f):
     """Largest σ̇ allowed by velocity, path-speed and torque–speed limits; kind and index."""
-    joint, robot = model[5], model[6]
+    joint, robot = model.joint, model.robot
     m = joint.shape[0]
     cap, kind, which = np.inf, -1, -1
     for k in range(m):
@@ -205,7 +230,7 @@ def _quadratic(model, f, k, side):
 
     Divided by A_k this is the row's bound on u; for A_k = 0 its sign says whether it holds.
     """
-    joint = model[5]
+    joint = model.joint
     m = joint.shape[0]
     if k < m:
         dq = f[4 * m + k]
@@ -230,9 +255,9 @@ def mvc(model, sigma, f):
         infeasible (then rows i, j are the conflicting rows).
     """
     fields(model, sigma, f)
-    joint = model[5]
+    joint = model.joint
     m = joint.shape[0]
-    rows = 2 * m if model[7] else m
+    rows = 2 * m if model.has_acceleration else m
     cap, kind, ri = velocity_cap(model, f)
     rj = -1
     y = cap
@@ -302,7 +327,7 @@ def on_mvc(model, sigma, f, lo, hi, direction):
         if b > a:
             slope = (mvc_at(model, b, f, lo, hi) - mvc_at(model, a, f, lo, hi)) / (b - a)
     else:  # x = (limit / g)² with g = q'_k or L_r s_r': x' = −2 x g' / g, exactly
-        m = model[5].shape[0]
+        m = model.joint.shape[0]
         k = 6 * m + which if kind == PATH_SPEED else 4 * m + which
         slope = -2.0 * x * field_slope(model, sigma - 1e-13 if direction < 0 else sigma,
                                        k) / f[k]

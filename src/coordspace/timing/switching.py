@@ -40,8 +40,8 @@ def classify(model, sigma: float, breaks: np.ndarray) -> str:
     _, kind, ri, rj, _ = mvc(model, sigma, f)
     if kind != TORQUE:
         return "velocity_limit"
-    m = model[5].shape[0]
-    scale = np.abs(model[0][:, :m, 3]).max(axis=0)
+    m = model.joint.shape[0]
+    scale = np.abs(model.table[:, :m, 3]).max(axis=0)
     if any(0 <= r < m and abs(f[r]) <= 1e-6 * scale[r] for r in (ri, rj)):
         return "zero_inertia"
     if np.min(np.abs(breaks - sigma)) < 1e-6:
