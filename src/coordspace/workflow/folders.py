@@ -161,12 +161,9 @@ def write_plan_folder(outcome, target: str | Path, *, rate: float = EXPORT_RATE_
         ResourceLimitError: The exports at ``rate`` would exceed the budget (nothing written).
         FolderError: ``target`` exists and is not a folder.
     """
-    from coordspace.io.exports import check_export_budget
     from coordspace.io.plan_folder import staged_folder
 
-    tr = outcome.trajectory
-    check_export_budget(tr.duration, rate, tuple(r.q.shape[1] for r in tr.robots), budget)
-    target = Path(target)
+    target = Path(target)  # write_plan_files checks the budget before writing anything
     with staged_folder(target) as folder:
         written = write_plan_files(outcome, folder, rate=rate, scenario_text=scenario_text,
                                    budget=budget, figures=figures)
