@@ -20,7 +20,7 @@ from coordspace.io import demo_scenario_path, load_scenario
 from coordspace.io.exports import write_csv
 from coordspace.timing import CoordinationCurve, time_scale
 from coordspace.verify import load_plan, open_loop, simulate_open_loop, step_torques
-from coordspace.verify.plan_file import RobotSamples
+from coordspace.verify.plan_file import RobotMotion
 from coordspace.verify.simulate import DRIFT_WINDOW, _pieces, _restarts, _simulate_compiled
 from coordspace.verify.torque_model import StepTorque
 
@@ -138,7 +138,7 @@ def _bang_samples(arm, t, pieces, q0, v0):
 
     q, dq, ddq = (np.array(x) for x in zip(*(state(x) for x in t), strict=True))
     tau = arm.inverse_dynamics(q, dq, ddq)
-    return RobotSamples("left", np.zeros_like(t), q, dq, ddq, tau)
+    return RobotMotion("left", np.zeros_like(t), q, dq, ddq, tau)
 
 
 def _velocity_error(arm, t, robot, model=None):

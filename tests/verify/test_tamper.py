@@ -32,7 +32,7 @@ from coordspace.verify import (
     step_torques,
     verify_plan,
 )
-from coordspace.verify.plan_file import RobotSamples
+from coordspace.verify.plan_file import RobotMotion
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -376,7 +376,7 @@ def test_a_torque_jump_inside_a_step_is_placed_where_it_happened():
     dq = np.where(before[:, None], a1 * t[:, None], v_s + a2 * dt)
     ddq = np.where(before[:, None], a1, a2)
     tau = arm.inverse_dynamics(q, dq, ddq)
-    samples = RobotSamples("left", np.zeros_like(t), q, dq, ddq, tau)
+    samples = RobotMotion("left", np.zeros_like(t), q, dq, ddq, tau)
     model = step_torques(arm, t, samples)
     jumps = [k for k, step in enumerate(model) if np.any(np.isfinite(step.switch))]
     assert jumps == [50]

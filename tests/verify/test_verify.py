@@ -20,7 +20,7 @@ from coordspace.paths import CartesianPath
 from coordspace.timing import CoordinationCurve, time_scale
 from coordspace.verify import (
     PlanFileError,
-    RobotSamples,
+    RobotMotion,
     audit_limits,
     certify_clearance,
     dense_motion,
@@ -260,7 +260,7 @@ def test_hermite_interpolation_is_exact_for_cubics():
     def ddq(x):
         return 2 * c[2] + 6 * c[3] * x[:, None]
 
-    robot = RobotSamples("r", np.zeros_like(t), q(t), dq(t), ddq(t), ddq(t))
+    robot = RobotMotion("r", np.zeros_like(t), q(t), dq(t), ddq(t), ddq(t))
     dense = dense_motion(t, robot, per_interval=7)
     assert np.allclose(dense.q, q(dense.t), atol=1e-12)
     assert np.allclose(dense.dq, dq(dense.t), atol=1e-11)

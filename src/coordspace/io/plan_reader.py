@@ -22,41 +22,19 @@ from coordspace.exceptions import PlanFileError
 from coordspace.io.exports import csv_header
 from coordspace.io.plan_folder import check_manifest
 from coordspace.io.scenario_file import load_scenario
+from coordspace.robots.motion import RobotMotion
 from coordspace.scenario import Scenario
 
 __all__ = [
     "PlanFileError",
     "PlannedMotion",
-    "RobotSamples",
+    "RobotMotion",
     "load_plan",
     "read_plan_folder",
     "read_trajectory_csv",
 ]
 
 _QUANTITIES = ("q", "dq", "ddq", "tau")
-
-
-
-
-@dataclass(frozen=True)
-class RobotSamples:
-    """One robot's planned motion at the CSV's instants.
-
-    Attributes:
-        name: The robot's name (from the scenario).
-        s: Path parameter s ∈ [0, 1], shape (N,).
-        q: Joint angles [rad], shape (N, n).
-        dq: Joint velocities [rad/s], shape (N, n).
-        ddq: Joint accelerations [rad/s²], shape (N, n).
-        tau: Joint torques [N m], shape (N, n).
-    """
-
-    name: str
-    s: np.ndarray
-    q: np.ndarray
-    dq: np.ndarray
-    ddq: np.ndarray
-    tau: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -74,7 +52,7 @@ class PlannedMotion:
 
     scenario: Scenario
     t: np.ndarray
-    robots: tuple[RobotSamples, RobotSamples]
+    robots: tuple[RobotMotion, RobotMotion]
     rate_hz: float
     source: Path
 
@@ -134,7 +112,7 @@ def _parse_rows(path: Path, lines: list[str], names: list[str]) -> np.ndarray:
 
 
 def read_trajectory_csv(path: str | Path, scenario: Scenario) -> tuple[np.ndarray,
-                                                                       tuple[RobotSamples, ...]]:
+                                                                       tuple[RobotMotion, ...]]:
     """Read a ``trajectory.csv`` written for ``scenario``.
 
     The header must be exactly ``t,s1,s2,r1_q1..,r1_dq1..,r1_ddq1..,r1_tau1..,r2_...`` for
@@ -177,7 +155,7 @@ def read_trajectory_csv(path: str | Path, scenario: Scenario) -> tuple[np.ndarra
         for quantity in _QUANTITIES:
             parts[quantity] = table[:, start:start + n].copy()
             start += n
-        robots.append(RobotSamples(arm.name, table[:, 1 + r].copy(), **parts))
+        robots.append(RobotMotion(arm.name, table[:, 1 + r].copy(), **parts))
     return table[:, 0].copy(), tuple(robots)
 
 

@@ -15,6 +15,7 @@ import numpy as np
 from coordspace.curves import Curve
 from coordspace.defaults import EXPORT_RATE_HZ
 from coordspace.exceptions import ModelError
+from coordspace.robots.motion import RobotMotion
 from coordspace.timing.audit import (
     AuditReport,
     AuditStates,
@@ -55,29 +56,6 @@ def _vertex(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @dataclass(frozen=True)
-class RobotMotion:
-    """One robot's motion at N instants (time-major).
-
-    Attributes:
-        name: The robot's name.
-        s: Path parameter, shape (N,).
-        ds: ṡ [1/s], shape (N,).
-        q: Joint angles [rad], shape (N, n).
-        dq: Joint velocities [rad/s], shape (N, n).
-        ddq: Joint accelerations [rad/s²], shape (N, n).
-        tau: Joint torques [N m], shape (N, n).
-    """
-
-    name: str
-    s: np.ndarray
-    ds: np.ndarray
-    q: np.ndarray
-    dq: np.ndarray
-    ddq: np.ndarray
-    tau: np.ndarray
-
-
-@dataclass(frozen=True)
 class TrajectorySample:
     """Both robots at N instants.
 
@@ -108,8 +86,9 @@ def _motion(system: CoupledSystem, t, sigma, dsigma, ddsigma,
     start = 0
     for r, n in enumerate(system.n_joints):
         cols = slice(start, start + n)
-        robots.append(RobotMotion(system.limits.names[r], smp.s[:, r], smp.ds[:, r] * dsigma,
-                                  smp.q[:, cols], dq[:, cols], ddq[:, cols], tau[:, cols]))
+        robots.append(RobotMotion(system.limits.names[r], smp.s[:, r], smp.q[:, cols],
+                                  dq[:, cols], ddq[:, cols], tau[:, cols],
+                                  ds=smp.ds[:, r] * dsigma))
         start += n
     ratios = constraint_ratios(smp, system.limits, dsigma, ddsigma)
     return TrajectorySample(t, sigma, dsigma, ddsigma, tuple(robots), ratios)

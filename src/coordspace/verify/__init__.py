@@ -14,7 +14,7 @@ from coordspace.verify.path_distance import distance_to_path
 from coordspace.verify.plan_file import (
     PlanFileError,
     PlannedMotion,
-    RobotSamples,
+    RobotMotion,
     load_plan,
     read_trajectory_csv,
 )
@@ -54,7 +54,7 @@ __all__ = [
     "PlanFileError",
     "PlannedMotion",
     "Residual",
-    "RobotSamples",
+    "RobotMotion",
     "SamplingCheck",
     "SimulationError",
     "StepCheck",

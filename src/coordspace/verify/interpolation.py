@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from coordspace.exceptions import ModelError
-from coordspace.verify.plan_file import RobotSamples
+from coordspace.verify.plan_file import RobotMotion
 
 __all__ = ["DenseMotion", "dense_motion", "velocity_extrema"]
 
@@ -58,7 +58,7 @@ def _hermite(q0, v0, q1, v1, h, theta):
     return q, dq
 
 
-def dense_motion(t: np.ndarray, robot: RobotSamples, per_interval: int = 16) -> DenseMotion:
+def dense_motion(t: np.ndarray, robot: RobotMotion, per_interval: int = 16) -> DenseMotion:
     """The interpolated motion at ``per_interval`` evenly spaced instants per interval.
 
     Args:
@@ -90,7 +90,7 @@ def dense_motion(t: np.ndarray, robot: RobotSamples, per_interval: int = 16) -> 
                        flat(tau, robot.tau[-1]))
 
 
-def velocity_extrema(t: np.ndarray, robot: RobotSamples) -> tuple[np.ndarray, np.ndarray]:
+def velocity_extrema(t: np.ndarray, robot: RobotMotion) -> tuple[np.ndarray, np.ndarray]:
     """Exact interior extrema of the Hermite velocity q̇(t) (a quadratic per interval).
 
     Returns:

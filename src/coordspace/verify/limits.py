@@ -57,7 +57,7 @@ from coordspace.exceptions import ModelError
 from coordspace.robots.arm import PlanarArm
 from coordspace.scenario import RobotTask
 from coordspace.verify.interpolation import DenseMotion, dense_motion, velocity_extrema
-from coordspace.verify.plan_file import PlannedMotion, RobotSamples
+from coordspace.verify.plan_file import PlannedMotion, RobotMotion
 
 __all__ = ["JUMP_OVERSHOOT", "LIMIT_KINDS", "LimitAudit", "LimitRatio", "audit_limits"]
 
@@ -180,7 +180,7 @@ def _per_instant(per_step: np.ndarray, per_interval: int) -> np.ndarray:
     return np.concatenate((inner, per_step[-1:]), axis=0)
 
 
-def _robot_ratios(task: RobotTask, t: np.ndarray, robot: RobotSamples, dense: DenseMotion,
+def _robot_ratios(task: RobotTask, t: np.ndarray, robot: RobotMotion, dense: DenseMotion,
                   vertex_t, vertex_dq, per_interval: int):
     """{kind: (ratio, value, limit, t, at_sample, allowance)} for one robot, each (M, n).
 

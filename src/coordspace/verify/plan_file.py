@@ -3,9 +3,9 @@
 from coordspace.io.plan_reader import (
     PlanFileError,
     PlannedMotion,
-    RobotSamples,
+    RobotMotion,
     load_plan,
     read_trajectory_csv,
 )
 
-__all__ = ["PlanFileError", "PlannedMotion", "RobotSamples", "load_plan", "read_trajectory_csv"]
+__all__ = ["PlanFileError", "PlannedMotion", "RobotMotion", "load_plan", "read_trajectory_csv"]

@@ -68,7 +68,7 @@ from coordspace.exceptions import ModelError, SimulationError
 from coordspace.robots.arm import PlanarArm
 from coordspace.verify import open_loop
 from coordspace.verify.path_distance import distance_to_path
-from coordspace.verify.plan_file import PlannedMotion, RobotSamples
+from coordspace.verify.plan_file import PlannedMotion, RobotMotion
 from coordspace.verify.torque_pieces import _coulomb_cuts, _Pieces, _pieces  # noqa: F401
 
 __all__ = [
@@ -246,7 +246,7 @@ def _restarts(t: np.ndarray, window: float | None) -> np.ndarray:
     return np.unique(np.minimum(np.searchsorted(t, marks), len(t) - 2)).astype(np.int64)
 
 
-def _simulate_robot(arm: PlanarArm, t: np.ndarray, robot: RobotSamples, method: str,
+def _simulate_robot(arm: PlanarArm, t: np.ndarray, robot: RobotMotion, method: str,
                     rtol: float, atol: float, engine: str, window: float | None,
                     report: Callable[[float], None]):
     n = arm.n_joints

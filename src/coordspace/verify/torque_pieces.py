@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from coordspace.robots.arm import PlanarArm
-from coordspace.verify.plan_file import RobotSamples
+from coordspace.verify.plan_file import RobotMotion
 from coordspace.verify.torque_model import step_torques
 
 __all__: list[str] = []
@@ -61,7 +61,7 @@ class _Pieces:
     step: np.ndarray
 
 
-def _pieces(arm: PlanarArm, t: np.ndarray, robot: RobotSamples) -> _Pieces:
+def _pieces(arm: PlanarArm, t: np.ndarray, robot: RobotMotion) -> _Pieces:
     """Split every step at its torque switches and Coulomb sign changes (see the notes).
 
     A step without either (almost all of them) is one piece of the linear torque, built for
