@@ -8,7 +8,8 @@ import json
 import numpy as np
 import pytest
 
-from coordspace.exceptions import ModelError
+from coordspace.curves import as_curve
+from coordspace.exceptions import CurveError, ModelError
 from coordspace.io import demo_scenario_path, load_scenario
 from coordspace.io.exports import csv_header, write_csv, write_json
 from coordspace.timing import CoordinationCurve, InfeasibleError, time_scale
@@ -112,6 +113,15 @@ def test_bad_arguments(demo):
         time_scale(demo, curve, method="fast")
     with pytest.raises(ModelError, match="start_speed"):
         time_scale(demo, curve, start_speed=-1.0)
+
+
+def test_a_finite_difference_curve_is_refused(demo):
+    # a function σ ↦ (s1, s2) has no exact derivatives and hides its corners: timing it
+    # would give a motion the robots do not execute (the clearance and drawing accept it)
+    fn = as_curve(lambda x: (x, np.minimum(2 * x, 1.0)), label="kinked")
+    with pytest.raises(CurveError, match="finite-difference derivatives only") as info:
+        time_scale(demo, fn)
+    assert info.value.field == "curve" and info.value.value == "kinked"
 
 
 def test_exports(tmp_path, trajectory):

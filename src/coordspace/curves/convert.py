@@ -8,8 +8,8 @@
 - (s1, s2) points, shape (K, 2): the polyline through them
   (:meth:`CoordinationCurve.from_waypoints`);
 - a function σ ↦ (s1(σ), s2(σ)) on σ arrays: a :class:`FunctionCurve`, whose derivatives
-  are finite differences (so: for drawing and clearance; give a
-  :class:`CoordinationCurve` to time scaling, which needs exact derivatives).
+  are finite differences: for drawing and clearance only; time scaling refuses it (it needs
+  exact derivatives and corners: give an expression, points or a :class:`CoordinationCurve`).
 """
 
 from __future__ import annotations

@@ -29,7 +29,7 @@ from functools import cached_property
 
 import numpy as np
 
-from coordspace.curves import Curve
+from coordspace.curves import Curve, FunctionCurve
 from coordspace.exceptions import CurveError, ModelError
 from coordspace.robots.dynamics import coefficients
 from coordspace.scenario import Scenario
@@ -153,7 +153,10 @@ class CoupledSystem:
             into one with :func:`~coordspace.curves.as_curve`).
 
     Raises:
-        CurveError: ``curve`` is not a :class:`~coordspace.curves.Curve`.
+        CurveError: ``curve`` is not a :class:`~coordspace.curves.Curve`, or is a
+            :class:`~coordspace.curves.FunctionCurve`, whose derivatives are finite
+            differences (off by ~1e-6 in s'' and blind to corners: a time scaling on it would
+            not be the motion the robots execute).
 
     Its :attr:`breakpoints` and :attr:`stops` (see :mod:`~coordspace.timing.stops`) are the
     one place that decides where the coefficients may jump and where σ̇ must be 0; every
@@ -166,6 +169,15 @@ class CoupledSystem:
                              "must be a Curve (evaluate, breakpoints, corners, label); "
                              "coordspace.curves.as_curve turns an expression or points into "
                              "one")
+        if isinstance(curve, FunctionCurve):
+            raise CurveError("curve", curve.label,
+                             "needs exact σ-derivatives, breakpoints and corners for time "
+                             "scaling; a function σ ↦ (s1, s2) has finite differences only: "
+                             "give an expression of s1, (K, 2) points or a "
+                             "CoordinationCurve spline",
+                             message="a function σ ↦ (s1, s2) has finite-difference "
+                             "derivatives only; time scaling needs exact ones: give an "
+                             "expression of s1, (K, 2) points or a CoordinationCurve spline")
         self.scenario = scenario
         self.curve = curve
         self.paths = scenario.joint_paths
