@@ -31,10 +31,6 @@ import numpy as np
 from coordspace.timing.coefficient_splines import field_slope, fields
 from coordspace.timing.integration_steps import bang_slope, dopri_step
 from coordspace.timing.phase_plane import (
-    _DEPS,
-    _VL,
-    _VU,
-    _W,
     PATH_SPEED,
     TORQUE,
     TORQUE_SPEED,
@@ -69,28 +65,29 @@ def _bound(model, f, k, x, upper):
 def _cap(model, f, kind, which):
     """σ̇² allowed by one velocity-type limit (kind, index) at the fields ``f`` (inf: none)."""
     joint, robot = model.joint, model.robot
-    m = joint.shape[0]
+    m = len(joint.torque_lower)
     y = np.inf
     if kind == PATH_SPEED:
         ds = f[6 * m + which]
         if ds > 0:
-            y = robot[which, 0] / (robot[which, 1] * ds)
+            y = robot.path_speed[which] / (robot.path_length[which] * ds)
     else:
         dq = f[4 * m + which]
         if kind == TORQUE_SPEED:
-            if abs(dq) > joint[which, _DEPS] and joint[which, _W] > 0:
-                y = 1.0 / (abs(dq) * joint[which, _W])
-        elif dq > joint[which, _DEPS]:
-            y = joint[which, _VU] / dq
-        elif dq < -joint[which, _DEPS]:
-            y = joint[which, _VL] / dq
+            if (abs(dq) > joint.velocity_field_zero[which]
+                    and joint.inverse_no_load_speed[which] > 0):
+                y = 1.0 / (abs(dq) * joint.inverse_no_load_speed[which])
+        elif dq > joint.velocity_field_zero[which]:
+            y = joint.velocity_upper[which] / dq
+        elif dq < -joint.velocity_field_zero[which]:
+            y = joint.velocity_lower[which] / dq
     return y * y
 
 
 @nb.njit(cache=True)
 def _cap_ddsigma(model, f, sigma, kind, which, x):
     """σ̈ = x'/2 sliding along one velocity-type cap x = (limit / g)²: x' = −2 x g' / g."""
-    m = model.joint.shape[0]
+    m = len(model.joint.torque_lower)
     k = 6 * m + which if kind == PATH_SPEED else 4 * m + which
     return -x * field_slope(model, sigma, k) / f[k]
 

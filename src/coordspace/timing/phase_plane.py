@@ -40,7 +40,9 @@ __all__ = [
     "TORQUE",
     "TORQUE_SPEED",
     "VELOCITY",
+    "JointTable",
     "PhaseModel",
+    "RobotTable",
     "above",
     "accel_bounds",
     "build_model",
@@ -53,10 +55,39 @@ __all__ = [
     "velocity_cap",
 ]
 
-# columns of the per-joint parameter table
-_TL, _TU, _W, _VL, _VU, _AL, _AU, _FC, _AEPS, _DEPS = range(10)
 # kinds of the maximum-velocity curve's binding limit
 TORQUE, VELOCITY, PATH_SPEED, TORQUE_SPEED = 0, 1, 2, 3
+
+
+class JointTable(NamedTuple):
+    """Per-joint limits of the M joints of both robots (robot 1's first), each shape (M,)."""
+
+    #: Torque limits [N m] at rest (the torque–speed curve scales them).
+    torque_lower: np.ndarray
+    torque_upper: np.ndarray
+    #: 1 / no-load speed [s/rad] of the torque–speed curve; 0 where there is none.
+    inverse_no_load_speed: np.ndarray
+    #: Joint velocity limits [rad/s].
+    velocity_lower: np.ndarray
+    velocity_upper: np.ndarray
+    #: Joint acceleration limits [rad/s²] (infinite where none).
+    acceleration_lower: np.ndarray
+    acceleration_upper: np.ndarray
+    #: Coulomb friction torque [N m].
+    coulomb: np.ndarray
+    #: Below this |a| the torque row does not bound σ̈ (1e-12 of the joint's largest |a|).
+    torque_field_zero: np.ndarray
+    #: Below this |q'| the joint is taken as not moving (1e-12 of its largest |q'|).
+    velocity_field_zero: np.ndarray
+
+
+class RobotTable(NamedTuple):
+    """Per-robot data of the path-speed limit, each shape (2,)."""
+
+    #: Path-speed limit [m/s] of the tool point (infinite where none).
+    path_speed: np.ndarray
+    #: Length of the tool path [m].
+    path_length: np.ndarray
 
 
 class PhaseModel(NamedTuple):
@@ -73,11 +104,10 @@ class PhaseModel(NamedTuple):
     piece_first: np.ndarray
     #: Number of intervals of each piece, int64, shape (P,).
     piece_count: np.ndarray
-    #: Per-joint limits, shape (M, 10), columns ``_TL`` … ``_DEPS`` (torque, 1/no-load speed
-    #: [s/rad], velocity, acceleration, Coulomb friction, zero thresholds of a and q').
-    joint: np.ndarray
-    #: Per robot, shape (2, 2): path-speed limit [m/s] and path length [m].
-    robot: np.ndarray
+    #: Per-joint limits (M joints of both robots).
+    joint: JointTable
+    #: Per-robot path-speed limits and path lengths.
+    robot: RobotTable
     #: 1 when joint-acceleration limits apply, else 0 (int64).
     has_acceleration: np.int64
 
@@ -95,21 +125,24 @@ def build_model(system, grid_points: int = 400):
     """
     splines, sample, breaks = build_splines(system, grid_points)
     limits = system.limits
-    m = sample.a.shape[1]
-    joint = np.empty((m, 10))
-    joint[:, _TL] = limits.torque_lower
-    joint[:, _TU] = limits.torque_upper
-    joint[:, _W] = np.where(np.isfinite(limits.no_load_speed), 1.0 / limits.no_load_speed, 0.0)
-    joint[:, _VL] = limits.velocity_lower
-    joint[:, _VU] = limits.velocity_upper
-    joint[:, _AL] = limits.acceleration_lower
-    joint[:, _AU] = limits.acceleration_upper
-    joint[:, _FC] = coulomb_friction(system)
-    joint[:, _AEPS] = 1e-12 * np.maximum(np.abs(sample.a).max(axis=0), 1e-300)
-    joint[:, _DEPS] = 1e-12 * np.maximum(np.abs(sample.dq).max(axis=0), 1e-300)
-    robot = np.empty((2, 2))
-    robot[:, 0] = limits.path_speed
-    robot[:, 1] = limits.path_length
+    def column(values) -> np.ndarray:
+        return np.ascontiguousarray(values, dtype=float)
+
+    joint = JointTable(
+        torque_lower=column(limits.torque_lower),
+        torque_upper=column(limits.torque_upper),
+        inverse_no_load_speed=column(np.where(np.isfinite(limits.no_load_speed),
+                                              1.0 / limits.no_load_speed, 0.0)),
+        velocity_lower=column(limits.velocity_lower),
+        velocity_upper=column(limits.velocity_upper),
+        acceleration_lower=column(limits.acceleration_lower),
+        acceleration_upper=column(limits.acceleration_upper),
+        coulomb=column(coulomb_friction(system)),
+        torque_field_zero=column(1e-12 * np.maximum(np.abs(sample.a).max(axis=0), 1e-300)),
+        velocity_field_zero=column(1e-12 * np.maximum(np.abs(sample.dq).max(axis=0), 1e-300)),
+    )
+    robot = RobotTable(path_speed=column(limits.path_speed),
+                       path_length=column(limits.path_length))
     model = PhaseModel(*splines, joint, robot, np.int64(1 if limits.has_acceleration else 0))
     return model, sample, breaks
 
@@ -117,23 +150,24 @@ def build_model(system, grid_points: int = 400):
 @nb.njit(cache=True)
 def scratch(model):
     """Work array of the kernels: the fields, then room for :func:`mvc`."""
-    return np.empty(model.table.shape[1] + 14 * model.joint.shape[0])
+    return np.empty(model.table.shape[1] + 14 * len(model.joint.torque_lower))
 
 
 @nb.njit(cache=True)
 def _row(model, f, k, x, y):
     """(A, B, lower, upper) of constraint row k at (x, y = √x)."""
     joint = model.joint
-    m = joint.shape[0]
+    m = len(joint.torque_lower)
     if k < m:
         dq = f[4 * m + k]
-        sign = 1.0 if dq > joint[k, _DEPS] else (-1.0 if dq < -joint[k, _DEPS] else 0.0)
-        c = f[2 * m + k] + joint[k, _FC] * sign
-        scale = max(0.0, 1.0 - abs(dq) * y * joint[k, _W])
-        return (f[k], f[m + k] * x + c + f[3 * m + k] * y, joint[k, _TL] * scale,
-                joint[k, _TU] * scale)
+        zero = joint.velocity_field_zero[k]
+        sign = 1.0 if dq > zero else (-1.0 if dq < -zero else 0.0)
+        c = f[2 * m + k] + joint.coulomb[k] * sign
+        scale = max(0.0, 1.0 - abs(dq) * y * joint.inverse_no_load_speed[k])
+        return (f[k], f[m + k] * x + c + f[3 * m + k] * y, joint.torque_lower[k] * scale,
+                joint.torque_upper[k] * scale)
     j = k - m
-    return f[4 * m + j], f[5 * m + j] * x, joint[j, _AL], joint[j, _AU]
+    return f[4 * m + j], f[5 * m + j] * x, joint.acceleration_lower[j], joint.acceleration_upper[j]
 
 
 @nb.njit(cache=True)
@@ -144,14 +178,14 @@ def accel_bounds(model, f, x):
         ``(alpha, beta, lower_row, upper_row, violated_row)`` (violated_row −1 when none).
     """
     joint = model.joint
-    m = joint.shape[0]
+    m = len(joint.torque_lower)
     rows = 2 * m if model.has_acceleration else m
     y = math.sqrt(max(x, 0.0))
     alpha, beta = -np.inf, np.inf
     ilo, ihi, bad = -1, -1, -1
     for k in range(rows):
         a, b, lo, hi = _row(model, f, k, x, y)
-        eps = joint[k % m, _AEPS] if k < m else joint[k - m, _DEPS]
+        eps = joint.torque_field_zero[k % m] if k < m else joint.velocity_field_zero[k - m]
         if abs(a) > eps:
             u_lo, u_hi = (lo - b) / a, (hi - b) / a
             if a < 0:
@@ -169,25 +203,25 @@ def accel_bounds(model, f, x):
 def velocity_cap(model, f):
     """Largest σ̇ allowed by velocity, path-speed and torque–speed limits; kind and index."""
     joint, robot = model.joint, model.robot
-    m = joint.shape[0]
+    m = len(joint.torque_lower)
     cap, kind, which = np.inf, -1, -1
     for k in range(m):
         dq = f[4 * m + k]
         y = np.inf
-        if dq > joint[k, _DEPS]:
-            y = joint[k, _VU] / dq
-        elif dq < -joint[k, _DEPS]:
-            y = joint[k, _VL] / dq
+        if dq > joint.velocity_field_zero[k]:
+            y = joint.velocity_upper[k] / dq
+        elif dq < -joint.velocity_field_zero[k]:
+            y = joint.velocity_lower[k] / dq
         if y < cap:
             cap, kind, which = y, VELOCITY, k
-        if joint[k, _W] > 0 and abs(dq) > joint[k, _DEPS]:
-            y = 1.0 / (abs(dq) * joint[k, _W])
+        if joint.inverse_no_load_speed[k] > 0 and abs(dq) > joint.velocity_field_zero[k]:
+            y = 1.0 / (abs(dq) * joint.inverse_no_load_speed[k])
             if y < cap:
                 cap, kind, which = y, TORQUE_SPEED, k
     for r in range(2):
         ds = f[6 * m + r]
-        if ds > 0 and np.isfinite(robot[r, 0]):
-            y = robot[r, 0] / (robot[r, 1] * ds)
+        if ds > 0 and np.isfinite(robot.path_speed[r]):
+            y = robot.path_speed[r] / (robot.path_length[r] * ds)
             if y < cap:
                 cap, kind, which = y, PATH_SPEED, r
     return cap, kind, which
@@ -231,17 +265,18 @@ def _quadratic(model, f, k, side):
     Divided by A_k this is the row's bound on u; for A_k = 0 its sign says whether it holds.
     """
     joint = model.joint
-    m = joint.shape[0]
+    m = len(joint.torque_lower)
     if k < m:
         dq = f[4 * m + k]
-        sign = 1.0 if dq > joint[k, _DEPS] else (-1.0 if dq < -joint[k, _DEPS] else 0.0)
-        c = f[2 * m + k] + joint[k, _FC] * sign
-        lim = joint[k, _TU] if side else joint[k, _TL]
-        w = abs(dq) * joint[k, _W]
+        zero = joint.velocity_field_zero[k]
+        sign = 1.0 if dq > zero else (-1.0 if dq < -zero else 0.0)
+        c = f[2 * m + k] + joint.coulomb[k] * sign
+        lim = joint.torque_upper[k] if side else joint.torque_lower[k]
+        w = abs(dq) * joint.inverse_no_load_speed[k]
         # lim (1 − w y) − b y² − c − v y
         return -f[m + k], -lim * w - f[3 * m + k], lim - c
     j = k - m
-    lim = joint[j, _AU] if side else joint[j, _AL]
+    lim = joint.acceleration_upper[j] if side else joint.acceleration_lower[j]
     return -f[5 * m + j], 0.0, lim
 
 
@@ -256,7 +291,7 @@ def mvc(model, sigma, f):
     """
     fields(model, sigma, f)
     joint = model.joint
-    m = joint.shape[0]
+    m = len(joint.torque_lower)
     rows = 2 * m if model.has_acceleration else m
     cap, kind, ri = velocity_cap(model, f)
     rj = -1
@@ -268,7 +303,7 @@ def mvc(model, sigma, f):
     pure = f[len(f) - rows:]
     for i in range(rows):
         a_i = f[i] if i < m else f[4 * m + i - m]
-        eps_i = joint[i, _AEPS] if i < m else joint[i - m, _DEPS]
+        eps_i = joint.torque_field_zero[i] if i < m else joint.velocity_field_zero[i - m]
         lo2, lo1, lo0 = _quadratic(model, f, i, 0)
         hi2, hi1, hi0 = _quadratic(model, f, i, 1)
         pure[i] = 0.0
@@ -327,7 +362,7 @@ def on_mvc(model, sigma, f, lo, hi, direction):
         if b > a:
             slope = (mvc_at(model, b, f, lo, hi) - mvc_at(model, a, f, lo, hi)) / (b - a)
     else:  # x = (limit / g)² with g = q'_k or L_r s_r': x' = −2 x g' / g, exactly
-        m = model.joint.shape[0]
+        m = len(model.joint.torque_lower)
         k = 6 * m + which if kind == PATH_SPEED else 4 * m + which
         slope = -2.0 * x * field_slope(model, sigma - 1e-13 if direction < 0 else sigma,
                                        k) / f[k]

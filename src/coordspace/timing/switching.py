@@ -40,7 +40,7 @@ def classify(model, sigma: float, breaks: np.ndarray) -> str:
     _, kind, ri, rj, _ = mvc(model, sigma, f)
     if kind != TORQUE:
         return "velocity_limit"
-    m = model.joint.shape[0]
+    m = len(model.joint.torque_lower)
     scale = np.abs(model.table[:, :m, 3]).max(axis=0)
     if any(0 <= r < m and abs(f[r]) <= 1e-6 * scale[r] for r in (ri, rj)):
         return "zero_inertia"
