@@ -22,6 +22,7 @@ On a monotone curve between two samples, :math:`d \ge (d_k + d_{k+1} - L_1 Δs_1
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -91,22 +92,13 @@ def _corner_max(d: np.ndarray) -> np.ndarray:
     return np.maximum(out, d[1:, 1:], out=out)
 
 
-def certify_cells(
-    space: CoordinationSpace,
-    dmap: DistanceMap,
-    tolerance: float = 1e-3,
-    max_evaluations: int = 4_000_000,
-) -> CellCertificate:
-    """Certify every cell of ``dmap`` free, colliding or uncertain, refining adaptively.
+def _corner_certificate(dmap: DistanceMap):
+    """Each cell certified from its corner samples alone.
 
-    Args:
-        space: The coordination space that computed ``dmap``.
-        dmap: The distance map.
-        tolerance: Cells are not split below this size in s.
-        max_evaluations: Budget of distance evaluations for refinement.
+    Returns:
+        status, lower bound [m], upper bound [m] and the smallest corner sample [m] of every
+        cell, each of shape (R1 − 1, R2 − 1).
     """
-    if not tolerance > 0:
-        raise ModelError("tolerance", tolerance, "must be > 0")
     d0 = dmap.safety_margin
     l1, l2 = dmap.lipschitz
     h1, h2 = np.diff(dmap.s1), np.diff(dmap.s2)
@@ -123,60 +115,127 @@ def certify_cells(
     colliding = corner_min <= d0
     status[colliding] = COLLIDING
     lower[colliding] = corner_min[colliding]
-    del colliding
+    return status, lower, upper, corner_min
 
-    # quadtree over the uncertain cells, level by level, vectorised
-    idx = np.argwhere(status == UNCERTAIN)
-    x0, y0 = dmap.s1[idx[:, 0]], dmap.s2[idx[:, 1]]
-    wx, wy = h1[idx[:, 0]], h2[idx[:, 1]]
-    owner = np.arange(len(idx))
-    cmin = corner_min[idx[:, 0], idx[:, 1]]
-    del corner_min
+
+class _Cells(NamedTuple):
+    """Cells of the quadtree still to decide, K of them, each field of shape (K,)."""
+
+    #: Index of the map cell each lies in (into the uncertain cells).
+    owner: np.ndarray
+    #: Lower-left corner in s1.
+    x0: np.ndarray
+    #: Lower-left corner in s2.
+    y0: np.ndarray
+    #: Width in s1.
+    wx: np.ndarray
+    #: Height in s2.
+    wy: np.ndarray
+    #: Smallest sampled d at its corners [m].
+    cmin: np.ndarray
+
+    def where(self, mask: np.ndarray) -> _Cells:
+        """The cells where ``mask`` holds."""
+        return _Cells(self.owner[mask], self.x0[mask], self.y0[mask], self.wx[mask],
+                      self.wy[mask], self.cmin[mask])
+
+
+def _split_level(space: CoordinationSpace, cells: _Cells, lipschitz, d0: float,
+                 leaf_lower: np.ndarray, decided_colliding: np.ndarray) -> tuple[_Cells, int]:
+    """Split every cell in four and decide the children.
+
+    Colliding and free children update ``decided_colliding`` and ``leaf_lower`` (per owner,
+    in place).
+
+    Returns:
+        The undecided children of owners not known to collide, and the distance
+        evaluations spent.
+    """
+    l1, l2 = lipschitz
+    owner, x0, y0, wx, wy = cells.owner, cells.x0, cells.y0, cells.wx, cells.wy
+    hx, hy = wx / 2, wy / 2
+    # children: 4 per cell; sample their 9-point lattice once per parent
+    ox = np.array([0, 1, 0, 1]) * 1.0
+    oy = np.array([0, 0, 1, 1]) * 1.0
+    cx = (x0[:, None] + ox * hx[:, None]).ravel()
+    cy = (y0[:, None] + oy * hy[:, None]).ravel()
+    chx, chy = np.repeat(hx, 4), np.repeat(hy, 4)
+    own = np.repeat(owner, 4)
+    lat = np.arange(3) / 2.0
+    px = (x0[:, None, None] + lat[None, :, None] * wx[:, None, None]) + 0 * lat[None, None, :]
+    py = (y0[:, None, None] + 0 * lat[None, :, None]) + lat[None, None, :] * wy[:, None, None]
+    vals = space.distance(np.clip(px.ravel(), 0, 1), np.clip(py.ravel(), 0, 1)).distance
+    evaluations = vals.size
+    vals = vals.reshape(-1, 3, 3)
+    child_min = np.stack([
+        np.minimum.reduce([vals[:, a, b], vals[:, a + 1, b], vals[:, a, b + 1],
+                           vals[:, a + 1, b + 1]])
+        for a, b in ((0, 0), (1, 0), (0, 1), (1, 1))
+    ], axis=1).ravel()
+    child_lower = child_min - (l1 * chx + l2 * chy) / 2
+    coll = child_min <= d0
+    np.logical_or.at(decided_colliding, own[coll], True)
+    np.minimum.at(leaf_lower, own[coll], child_min[coll])
+    free = child_lower > d0
+    np.minimum.at(leaf_lower, own[free], child_lower[free])
+    keep = ~(coll | free)
+    children = _Cells(own[keep], cx[keep], cy[keep], chx[keep], chy[keep], child_min[keep])
+    # children of parents already known to collide need no further work
+    return children.where(~decided_colliding[children.owner]), evaluations
+
+
+def _refine(space: CoordinationSpace, dmap: DistanceMap, idx: np.ndarray, cmin: np.ndarray,
+            tolerance: float, max_evaluations: int):
+    """The quadtree over the uncertain cells ``idx`` (K × 2), level by level, vectorised.
+
+    Returns:
+        Per uncertain cell, shape (K,): whether a child collides, the smallest bound of its
+        decided and unresolved children [m] (inf where none), whether children remain
+        undecided; and the distance evaluations spent.
+    """
+    l1, l2 = dmap.lipschitz
+    h1, h2 = np.diff(dmap.s1), np.diff(dmap.s2)
+    cells = _Cells(np.arange(len(idx)), dmap.s1[idx[:, 0]], dmap.s2[idx[:, 1]],
+                   h1[idx[:, 0]], h2[idx[:, 1]], cmin)
     leaf_lower = np.full(len(idx), np.inf)
     decided_colliding = np.zeros(len(idx), bool)
     evaluations = 0
-    while len(owner) and evaluations < max_evaluations:
-        split = (wx > tolerance) | (wy > tolerance)
+    while len(cells.owner) and evaluations < max_evaluations:
+        split = (cells.wx > tolerance) | (cells.wy > tolerance)
         if not split.any():
             break
-        owner, x0, y0, wx, wy = owner[split], x0[split], y0[split], wx[split], wy[split]
-        cmin = cmin[split]
-        hx, hy = wx / 2, wy / 2
-        # children: 4 per cell; sample their 9-point lattice once per parent
-        ox = np.array([0, 1, 0, 1]) * 1.0
-        oy = np.array([0, 0, 1, 1]) * 1.0
-        cx = (x0[:, None] + ox * hx[:, None]).ravel()
-        cy = (y0[:, None] + oy * hy[:, None]).ravel()
-        chx, chy = np.repeat(hx, 4), np.repeat(hy, 4)
-        own = np.repeat(owner, 4)
-        lat = np.arange(3) / 2.0
-        px = (x0[:, None, None] + lat[None, :, None] * wx[:, None, None]) + 0 * lat[None, None, :]
-        py = (y0[:, None, None] + 0 * lat[None, :, None]) + lat[None, None, :] * wy[:, None, None]
-        vals = space.distance(np.clip(px.ravel(), 0, 1), np.clip(py.ravel(), 0, 1)).distance
-        evaluations += vals.size
-        vals = vals.reshape(-1, 3, 3)
-        child_min = np.stack([
-            np.minimum.reduce([vals[:, a, b], vals[:, a + 1, b], vals[:, a, b + 1],
-                               vals[:, a + 1, b + 1]])
-            for a, b in ((0, 0), (1, 0), (0, 1), (1, 1))
-        ], axis=1).ravel()
-        child_lower = child_min - (l1 * chx + l2 * chy) / 2
-        coll = child_min <= d0
-        np.logical_or.at(decided_colliding, own[coll], True)
-        np.minimum.at(leaf_lower, own[coll], child_min[coll])
-        free = child_lower > d0
-        np.minimum.at(leaf_lower, own[free], child_lower[free])
-        keep = ~(coll | free)
-        owner, x0, y0, wx, wy = own[keep], cx[keep], cy[keep], chx[keep], chy[keep]
-        cmin = child_min[keep]
-        # children of parents already known to collide need no further work
-        live = ~decided_colliding[owner]
-        owner, x0, y0, wx, wy = owner[live], x0[live], y0[live], wx[live], wy[live]
-        cmin = cmin[live]
+        cells, spent = _split_level(space, cells.where(split), (l1, l2), dmap.safety_margin,
+                                    leaf_lower, decided_colliding)
+        evaluations += spent
     unresolved = np.zeros(len(idx), bool)
-    unresolved[owner] = True
-    if len(owner):
-        np.minimum.at(leaf_lower, owner, cmin - (l1 * wx + l2 * wy) / 2)
+    unresolved[cells.owner] = True
+    if len(cells.owner):
+        np.minimum.at(leaf_lower, cells.owner, cells.cmin - (l1 * cells.wx + l2 * cells.wy) / 2)
+    return decided_colliding, leaf_lower, unresolved, evaluations
+
+
+def certify_cells(
+    space: CoordinationSpace,
+    dmap: DistanceMap,
+    tolerance: float = 1e-3,
+    max_evaluations: int = 4_000_000,
+) -> CellCertificate:
+    """Certify every cell of ``dmap`` free, colliding or uncertain, refining adaptively.
+
+    Args:
+        space: The coordination space that computed ``dmap``.
+        dmap: The distance map.
+        tolerance: Cells are not split below this size in s.
+        max_evaluations: Budget of distance evaluations for refinement.
+    """
+    if not tolerance > 0:
+        raise ModelError("tolerance", tolerance, "must be > 0")
+    status, lower, upper, corner_min = _corner_certificate(dmap)
+    idx = np.argwhere(status == UNCERTAIN)
+    cmin = corner_min[idx[:, 0], idx[:, 1]]
+    del corner_min
+    decided_colliding, leaf_lower, unresolved, evaluations = _refine(
+        space, dmap, idx, cmin, tolerance, max_evaluations)
     sub = np.where(decided_colliding, COLLIDING, np.where(unresolved, UNCERTAIN, FREE))
     status[idx[:, 0], idx[:, 1]] = sub
     lower[idx[:, 0], idx[:, 1]] = np.where(np.isfinite(leaf_lower), leaf_lower,

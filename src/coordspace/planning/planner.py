@@ -186,6 +186,162 @@ def _decided_map(scenario: Scenario, resolution: int, budget: Budget):
             resolution = finer
 
 
+def _fast_method(scenario: Scenario) -> str:
+    """The fast time scaling the candidates are compared with.
+
+    "reachability" where the limits are linear in σ̈ and σ̇² (no viscous friction, no
+    torque–speed lines), else "auto".
+    """
+    linear = not (any(np.any(np.asarray(a.viscous_friction) != 0) for a in scenario.arms)
+                  or any(a.no_load_speeds is not None for a in scenario.arms))
+    return "reachability" if linear else "auto"
+
+
+@dataclass(frozen=True)
+class _Candidates:
+    """What every candidate of one planning run is certified and timed with.
+
+    Attributes:
+        scenario: The scenario.
+        space: Its coordination space (d0 is its safety margin).
+        fast: The fast time-scaling method (:func:`_fast_method`).
+        gridpoints: Knots of the time scalings.
+    """
+
+    scenario: Scenario
+    space: object
+    fast: str
+    gridpoints: int
+
+    def along(self, method: str, curve: CoordinationCurve, note: str = "") -> PlanCandidate:
+        """The candidate along ``curve``: certified clear, then timed with the fast scaling.
+
+        Raises:
+            PlanningError: The curve collides or is not certified clear.
+        """
+        d0 = self.space.safety_margin
+        cl = clearance_along(self.space, curve)
+        if not cl.is_clear(d0):
+            raise PlanningError(
+                method, f"collides: distance {cl.sampled_minimum * 1000:.3g} mm at s1 = "
+                f"{cl.s1:.3f}, s2 = {cl.s2:.3f}" if cl.sampled_minimum <= d0
+                else "not certified clear")
+        tr = time_scale(self.scenario, curve, method=self.fast, gridpoints=self.gridpoints)
+        return PlanCandidate(method, tr.duration, cl.lower_bound, 0.0, curve, tr, note)
+
+
+def _given_baselines(cands: _Candidates) -> list[PlanCandidate]:
+    """The straight curve s2 = s1, and the scenario's own curve where it gives one."""
+    along = cands.along
+    baselines = [_timed("straight s2 = s1", lambda: along("straight s2 = s1",
+                                                          CoordinationCurve.diagonal()))]
+    if cands.scenario.coordination.curve:
+        user = CoordinationCurve.from_expression(cands.scenario.coordination.curve)
+        baselines.append(_timed(f"given {user.label}", lambda: along(f"given {user.label}",
+                                                                     user)))
+    return baselines
+
+
+def _delay_baselines(cands: _Candidates, solos, baselines: list, tried: list) -> None:
+    """Append each delay motion to ``baselines``, and the feasible ones to ``tried``.
+
+    A feasible delay motion joins ``tried`` twice: as it is, and re-timed along its curve.
+    """
+    scenario, space = cands.scenario, cands.space
+    for leader in (0, 1):
+        name = f"delay (robot {leader + 1} first)"
+
+        def delay_candidate(leader=leader, name=name):
+            curve, cl = least_delay(space, solos, leader)
+            exact = exact_trajectory(scenario, curve)
+            return PlanCandidate(name, exact.duration, cl.lower_bound, 0.0, curve, exact,
+                                 curve.label.removeprefix("delay: "))
+
+        cand = _timed(name, delay_candidate)
+        baselines.append(cand)
+        if cand.feasible:  # the delayed motion itself, and re-timed along its curve
+            tried.append(cand)
+            tried.append(_timed(name, lambda c=cand: cands.along("planner", c.curve,
+                                                                 f"{c.method}, re-timed")))
+
+
+def _baselines(cands: _Candidates, solos, cmap) -> tuple[list, list]:
+    """The baselines, in their fixed order, and the candidates they give the planner."""
+    baselines = _given_baselines(cands)
+    tried = []
+    _delay_baselines(cands, solos, baselines, tried)
+
+    def diagram():
+        curve = smooth_monotone(cands.space, diagram_path(cmap))
+        return cands.along("coordination diagram", curve, "shortest free path, smoothed")
+
+    baselines.append(_timed("coordination diagram", diagram))
+    tried += [b for b in baselines if b.trajectory is not None and b not in tried]
+    return baselines, tried
+
+
+def _planner_candidates(cands: _Candidates, solos, baselines, refine_evaluations: int,
+                        report) -> list[PlanCandidate]:
+    """The planner's own candidates.
+
+    The solo optima together where they are certified clear, else each feasible delay
+    motion of ``baselines`` refined locally.
+    """
+    scenario, space = cands.scenario, cands.space
+    d0 = space.safety_margin
+    together = MotionCurve(solos, (0.0, 0.0), "solo optima together")
+    if clearance_along(space, together).is_clear(d0):
+        cl = clearance_along(space, together)
+        exact = exact_trajectory(scenario, together)
+        return [PlanCandidate("planner", exact.duration, cl.lower_bound, 0.0,
+                              together, exact, "solo optima, compatible")]
+    out = []
+    for k, seed in enumerate(b for b in baselines if b.method.startswith("delay")
+                             and b.feasible):
+        name = f"{seed.method}, refined"
+        report(0.5 + 0.2 * k, name)
+
+        def refined(seed=seed, name=name):
+            curve, _ = refine_curve(scenario, space, seed.curve,
+                                    evaluations=refine_evaluations)
+            return cands.along("planner", curve, name)
+
+        out.append(_timed(name, refined))
+    return out
+
+
+def _fastest_audited(tried: list[PlanCandidate]) -> PlanCandidate:
+    """The fastest feasible candidate whose trajectory passes the continuous-time audit.
+
+    Raises:
+        PlanningError: No candidate is feasible, or none passes its audit.
+    """
+    feasible = [c for c in tried if c.feasible and c.trajectory is not None]
+    if not feasible:
+        raise PlanningError("planner", "no candidate coordination could be certified and "
+                            "time-scaled", tuple((c.method, c.note) for c in tried))
+    # audited lazily: usually only the first one is
+    best = next((c for c in sorted(feasible, key=lambda c: c.makespan)
+                 if c.trajectory.audit().passed), None)
+    if best is None:
+        raise PlanningError("planner", "no candidate trajectory passes the continuous-time "
+                            "audit", tuple((c.method, "fails its audit") for c in feasible))
+    return best
+
+
+def _final_trajectory(scenario: Scenario, best: PlanCandidate, gridpoints: int) -> Trajectory:
+    """The winner's final trajectory.
+
+    Timed exactly where it was timed by reachability and the exact scaling is no slower.
+    """
+    trajectory = best.trajectory
+    if trajectory.solution.info.method_requested == "reachability":
+        exact = _timed_exactly(scenario, best.curve, gridpoints)
+        if exact is not None and exact.duration <= trajectory.duration:
+            trajectory = exact
+    return trajectory
+
+
 def plan(
     scenario: Scenario,
     resolution: int = PLANNER_RESOLUTION,
@@ -213,96 +369,20 @@ def plan(
     t_start = time.perf_counter()
     report(0.0, "mapping the coordination space")
     cmap = _decided_map(scenario, resolution, budget)
-    space = cmap.space
-    d0 = space.safety_margin
     report(0.15, "solo optima")
     solos = solo_motions(scenario, gridpoints)
     # the exact solo optima (corner stops included) bound every makespan from below
     fine = (solos[0].optimum, solos[1].optimum)
     t_lb = max(fine)
-
     # candidates are compared with the fast time scaling (reachability, 0.1% above the
     # optimum at 1000 knots); the winner is then timed exactly
-    linear = not (any(np.any(np.asarray(a.viscous_friction) != 0) for a in scenario.arms)
-                  or any(a.no_load_speeds is not None for a in scenario.arms))
-    fast = "reachability" if linear else "auto"
-
-    def along(method: str, curve: CoordinationCurve, note: str = "") -> PlanCandidate:
-        cl = clearance_along(space, curve)
-        if not cl.is_clear(d0):
-            raise PlanningError(
-                method, f"collides: distance {cl.sampled_minimum * 1000:.3g} mm at s1 = "
-                f"{cl.s1:.3f}, s2 = {cl.s2:.3f}" if cl.sampled_minimum <= d0
-                else "not certified clear")
-        tr = time_scale(scenario, curve, method=fast, gridpoints=gridpoints)
-        return PlanCandidate(method, tr.duration, cl.lower_bound, 0.0, curve, tr, note)
-
+    cands = _Candidates(scenario, cmap.space, _fast_method(scenario), gridpoints)
     report(0.25, "baselines")
-    baselines = [_timed("straight s2 = s1", lambda: along("straight s2 = s1",
-                                                          CoordinationCurve.diagonal()))]
-    if scenario.coordination.curve:
-        user = CoordinationCurve.from_expression(scenario.coordination.curve)
-        baselines.append(_timed(f"given {user.label}", lambda: along(f"given {user.label}",
-                                                                     user)))
-    tried = []
-    for leader in (0, 1):
-        name = f"delay (robot {leader + 1} first)"
-
-        def delay_candidate(leader=leader, name=name):
-            curve, cl = least_delay(space, solos, leader)
-            exact = exact_trajectory(scenario, curve)
-            return PlanCandidate(name, exact.duration, cl.lower_bound, 0.0, curve, exact,
-                                 curve.label.removeprefix("delay: "))
-
-        cand = _timed(name, delay_candidate)
-        baselines.append(cand)
-        if cand.feasible:  # the delayed motion itself, and re-timed along its curve
-            tried.append(cand)
-            tried.append(_timed(name, lambda c=cand: along("planner", c.curve,
-                                                           f"{c.method}, re-timed")))
-
-    def diagram():
-        curve = smooth_monotone(space, diagram_path(cmap))
-        return along("coordination diagram", curve, "shortest free path, smoothed")
-
-    baselines.append(_timed("coordination diagram", diagram))
-    tried += [b for b in baselines if b.trajectory is not None and b not in tried]
-
+    baselines, tried = _baselines(cands, solos, cmap)
     report(0.45, "planner")
-    together = MotionCurve(solos, (0.0, 0.0), "solo optima together")
-    if clearance_along(space, together).is_clear(d0):
-        cl = clearance_along(space, together)
-        exact = exact_trajectory(scenario, together)
-        tried.append(PlanCandidate("planner", exact.duration, cl.lower_bound, 0.0,
-                                   together, exact, "solo optima, compatible"))
-    else:
-        for k, seed in enumerate(b for b in baselines if b.method.startswith("delay")
-                                 and b.feasible):
-            name = f"{seed.method}, refined"
-            report(0.5 + 0.2 * k, name)
-
-            def refined(seed=seed, name=name):
-                curve, _ = refine_curve(scenario, space, seed.curve,
-                                        evaluations=refine_evaluations)
-                return along("planner", curve, name)
-
-            tried.append(_timed(name, refined))
-    feasible = [c for c in tried if c.feasible and c.trajectory is not None]
-    if not feasible:
-        raise PlanningError("planner", "no candidate coordination could be certified and "
-                            "time-scaled", tuple((c.method, c.note) for c in tried))
-    # the fastest candidate whose trajectory passes the continuous-time audit (audited
-    # lazily: usually only the first one is)
-    best = next((c for c in sorted(feasible, key=lambda c: c.makespan)
-                 if c.trajectory.audit().passed), None)
-    if best is None:
-        raise PlanningError("planner", "no candidate trajectory passes the continuous-time "
-                            "audit", tuple((c.method, "fails its audit") for c in feasible))
-    trajectory = best.trajectory
-    if trajectory.solution.info.method_requested == "reachability":
-        exact = _timed_exactly(scenario, best.curve, gridpoints)
-        if exact is not None and exact.duration <= trajectory.duration:
-            trajectory = exact
+    tried += _planner_candidates(cands, solos, baselines, refine_evaluations, report)
+    best = _fastest_audited(tried)
+    trajectory = _final_trajectory(scenario, best, gridpoints)
     total = time.perf_counter() - t_start
     best = PlanCandidate("planner", trajectory.duration, best.clearance, total, best.curve,
                          trajectory, best.note)

@@ -227,6 +227,89 @@ def _solve(grid):
     return cost, best
 
 
+def _check_arguments(n_sigma, n_velocity, x_start, x_end) -> None:
+    """Check the grid sizes and the end speeds.
+
+    Raises:
+        ModelError: n_sigma not an integer ≥ 1, n_velocity not an integer ≥ 2, or x_start,
+            x_end not finite and ≥ 0 [1/s²].
+    """
+    for name, value, least in (("n_sigma", n_sigma, 1), ("n_velocity", n_velocity, 2)):
+        if int(value) != value or value < least:
+            raise ModelError(name, value, f"must be an integer ≥ {least}")
+    for name, value in (("x_start", x_start), ("x_end", x_end)):
+        if not (np.isfinite(value) and value >= 0):
+            raise ModelError(name, value, "must be ≥ 0 [1/s²]")
+
+
+def _check_rest(system, sigma: np.ndarray, samples, limits) -> None:
+    """Check that the limits can be met at rest (σ̇ = 0) at every knot.
+
+    Raises:
+        InfeasibleError: At the first knot where they cannot, naming the binding rows.
+    """
+    names = _row_names(limits)
+    rest = np.zeros((len(sigma), 1))
+    for smp in samples:
+        _, _, ilo, ihi, bad, fail = _accel_bounds(smp, limits, rest)
+        if fail.any():
+            i = int(np.argmax(fail[:, 0]))
+            rows = ({int(bad[i, 0])} if bad[i, 0] >= 0
+                    else dict.fromkeys((int(ilo[i, 0]), int(ihi[i, 0]))))
+            raise _fail(system, sigma[i], " against ".join(names[r] for r in rows),
+                        "the limits cannot be met even at rest: a holding torque exceeds "
+                        "what the other limits allow")
+
+
+def _max_velocity_curve(system, sigma: np.ndarray, samples, limits, x_start: float,
+                        x_end: float) -> np.ndarray:
+    """σ̇_max [1/s] at each knot, shape (N,) (0 at the stops).
+
+    Raises:
+        InfeasibleError: x_start or x_end exceeds x_max = σ̇_max² at its end.
+    """
+    y_max = _max_speed(samples, limits)
+    y_max[np.isin(sigma, system.stops)] = 0.0
+    for name, value, i in (("x_start", x_start, 0), ("x_end", x_end, -1)):
+        if value > y_max[i] ** 2 * (1 + 1e-9):
+            raise _fail(system, sigma[i], "the maximum-velocity curve",
+                        f"{name} = {value:.6g} 1/s² exceeds x_max = {y_max[i] ** 2:.6g}")
+    return y_max
+
+
+def _velocity_grid(sigma: np.ndarray, samples, limits, y_max: np.ndarray, m: int,
+                   x_start: float, x_end: float) -> VelocityGrid:
+    """The (σ, σ̇) grid: m levels from 0 to σ̇_max at each knot, and the admissible σ̈.
+
+    The ends and the stops have one level (the ends x_start, x_end [1/s²]); the admissible
+    σ̈ at each node come from both coefficient sets of ``samples`` (right, left).
+    """
+    right_sample, left_sample = samples
+    count = np.where(y_max > 0, m, 1)
+    count[0] = count[-1] = 1
+    y = y_max[:, None] * np.linspace(0.0, 1.0, m)[None, :]
+    y[0, 0], y[-1, 0] = np.sqrt(x_start), np.sqrt(x_end)
+    dy = np.where(y_max > 0, y_max / (m - 1), 1.0)
+    return VelocityGrid(sigma, y, count, dy, *_accel_bounds(right_sample, limits, y)[:2],
+                        *_accel_bounds(left_sample, limits, y)[:2])
+
+
+def _optimal_path(grid: VelocityGrid, best: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The best grid path from the start, following the best successor levels.
+
+    Returns:
+        x = σ̇² at each knot [1/s²], shape (N,), and σ̈ on each stage [1/s²], shape (N − 1,).
+    """
+    sigma = grid.sigma
+    level = np.zeros(len(sigma), dtype=np.int64)
+    for i in range(len(sigma) - 1):
+        level[i + 1] = best[i, level[i]]
+    ys = grid.speed[np.arange(len(sigma)), level]
+    x = ys * ys
+    u = np.diff(x) / (2 * np.diff(sigma))
+    return x, u
+
+
 def solve_dynamic_programming(
     system,
     n_sigma: int = 200,
@@ -256,55 +339,23 @@ def solve_dynamic_programming(
             constraint); on a coarse grid this can happen where a finer one succeeds.
         ModelError: Bad grid sizes or speeds.
     """
-    for name, value, least in (("n_sigma", n_sigma, 1), ("n_velocity", n_velocity, 2)):
-        if int(value) != value or value < least:
-            raise ModelError(name, value, f"must be an integer ≥ {least}")
-    for name, value in (("x_start", x_start), ("x_end", x_end)):
-        if not (np.isfinite(value) and value >= 0):
-            raise ModelError(name, value, "must be ≥ 0 [1/s²]")
+    _check_arguments(n_sigma, n_velocity, x_start, x_end)
     start_time = time.perf_counter()
     limits = system.limits
     sigma = _knots(system, int(n_sigma))
     # the end of each stage uses the coefficients of its own piece (left limits)
-    right_sample = system.evaluate(sigma)
-    left_sample = system.evaluate(sigma, side="left")
-    names = _row_names(limits)
-    rest = np.zeros((len(sigma), 1))
-    for smp in (right_sample, left_sample):
-        _, _, ilo, ihi, bad, fail = _accel_bounds(smp, limits, rest)
-        if fail.any():
-            i = int(np.argmax(fail[:, 0]))
-            rows = ({int(bad[i, 0])} if bad[i, 0] >= 0
-                    else dict.fromkeys((int(ilo[i, 0]), int(ihi[i, 0]))))
-            raise _fail(system, sigma[i], " against ".join(names[r] for r in rows),
-                        "the limits cannot be met even at rest: a holding torque exceeds "
-                        "what the other limits allow")
-    y_max = _max_speed((right_sample, left_sample), limits)
-    y_max[np.isin(sigma, system.stops)] = 0.0
-    for name, value, i in (("x_start", x_start, 0), ("x_end", x_end, -1)):
-        if value > y_max[i] ** 2 * (1 + 1e-9):
-            raise _fail(system, sigma[i], "the maximum-velocity curve",
-                        f"{name} = {value:.6g} 1/s² exceeds x_max = {y_max[i] ** 2:.6g}")
+    samples = (system.evaluate(sigma), system.evaluate(sigma, side="left"))
+    _check_rest(system, sigma, samples, limits)
+    y_max = _max_velocity_curve(system, sigma, samples, limits, x_start, x_end)
     m = int(n_velocity)
-    count = np.where(y_max > 0, m, 1)
-    count[0] = count[-1] = 1
-    y = y_max[:, None] * np.linspace(0.0, 1.0, m)[None, :]
-    y[0, 0], y[-1, 0] = np.sqrt(x_start), np.sqrt(x_end)
-    dy = np.where(y_max > 0, y_max / (m - 1), 1.0)
-    grid = VelocityGrid(sigma, y, count, dy, *_accel_bounds(right_sample, limits, y)[:2],
-                        *_accel_bounds(left_sample, limits, y)[:2])
+    grid = _velocity_grid(sigma, samples, limits, y_max, m, x_start, x_end)
     cost, best = _solve(grid)
     if not np.isfinite(cost[0, 0]):
         i = _last_reachable(grid)
         raise _fail(system, sigma[i], "the σ̇ grid", "no admissible transition on the "
                     f"grid beyond this knot (n_sigma = {n_sigma}, n_velocity = {n_velocity}"
                     "; a finer grid may succeed)")
-    level = np.zeros(len(sigma), dtype=np.int64)
-    for i in range(len(sigma) - 1):
-        level[i + 1] = best[i, level[i]]
-    ys = y[np.arange(len(sigma)), level]
-    x = ys * ys
-    u = np.diff(x) / (2 * np.diff(sigma))
+    x, u = _optimal_path(grid, best)
     return PhaseSolution(
         "dynamic_programming", sigma, x, u, max_velocity=y_max**2,
         info=SolutionInfo(n_sigma=int(n_sigma), n_velocity=int(m),

@@ -43,6 +43,77 @@ def _view(curve: BoundaryCurve, x_range) -> tuple[float, float]:
     return lo, hi
 
 
+def _sampled(curve: BoundaryCurve, lo: float, hi: float, n: int):
+    """The curve sampled on [lo, hi] (its vertical asymptote added where inside), and the view.
+
+    Returns:
+        x, y (NaN far outside the view and at the asymptote: the line breaks there) and the
+        y limits of the view (lo, hi).
+    """
+    asym = curve.asymptote
+    x = np.linspace(lo, hi, n)
+    if asym is not None and lo < asym < hi:
+        x = np.sort(np.append(x, asym))
+    y = curve.evaluate(x)
+    slo, shi = curve.solved_range
+    span = shi - slo
+    finite = y[np.isfinite(y)]
+    ylo = max(min(slo, float(finite.min())) if finite.size else slo, slo - span)
+    yhi = min(max(shi, float(finite.max())) if finite.size else shi, shi + span)
+    pad = 0.04 * (yhi - ylo)
+    ylim = (ylo - pad, yhi + pad)
+    y[~((y > ylim[0] - 10 * span) & (y < ylim[1] + 10 * span))] = np.nan
+    if asym is not None:
+        y[x == asym] = np.nan
+    return x, y, ylim
+
+
+def _draw_asymptotes(ax, curve: BoundaryCurve, x: np.ndarray, view, ylim) -> tuple[list, list]:
+    """The oblique and vertical asymptotes that fall in the view.
+
+    Args:
+        ax: Matplotlib axes.
+        curve: The curve.
+        x: Samples of its free variable.
+        view: The x range (lo, hi) of the view.
+        ylim: Its y range.
+
+    Returns:
+        The artists drawn, and the description of each asymptote outside the view.
+    """
+    lo, hi = view
+    asym = curve.asymptote
+    x_name, y_name = curve.free_variable, curve.solved_for
+    oblique = curve.F * x * x + curve.A * x + curve.B
+    artists, outside = [], []
+    quadratic = f"{curve.F:.3g} {x_name}² + " if curve.F else ""
+    oblique_text = f"{y_name} = {quadratic}{curve.A:.3g} {x_name} {curve.B:+.3g}"
+    if np.any((oblique >= ylim[0]) & (oblique <= ylim[1])):
+        artists += ax.plot(x, oblique, color="grey", ls="--", lw=1,
+                           label=f"oblique asymptote {oblique_text}")
+    else:
+        outside.append(f"oblique {oblique_text}")
+    if asym is not None:
+        if lo < asym < hi:
+            artists.append(ax.axvline(asym, color="grey", ls=":", lw=1,
+                                      label=f"vertical asymptote {x_name} = −D/C = "
+                                            f"{asym:.3g}"))
+        else:
+            outside.append(f"vertical {x_name} = {asym:.3g}")
+    return artists, outside
+
+
+def _boundary_title(curve: BoundaryCurve, outside: list[str]) -> str:
+    """The curve's equation, and the asymptotes outside the view where there are any."""
+    x_name, y_name = curve.free_variable, curve.solved_for
+    title = (f"{y_name} = {curve.F:.3g} {x_name}² + " if curve.F else f"{y_name} = ") + \
+        (f"{curve.A:.3g} {x_name} {curve.B:+.3g} {curve.E:+.3g} / ({curve.C:.3g} {x_name} "
+         f"{curve.D:+.3g})")
+    if outside:
+        title += "\nasymptotes outside the view: " + "; ".join(outside)
+    return title
+
+
 @with_fonts
 def plot_boundary_curve(curve: BoundaryCurve, ax=None, x_range: tuple[float, float] | None = None,
                         n: int = 400, asymptotes: bool = True):
@@ -70,22 +141,7 @@ def plot_boundary_curve(curve: BoundaryCurve, ax=None, x_range: tuple[float, flo
     if ax is None:
         _, ax = plt.subplots(figsize=(5.5, 4.5))
     lo, hi = _view(curve, x_range)
-    asym = curve.asymptote
-    x = np.linspace(lo, hi, n)
-    if asym is not None and lo < asym < hi:
-        x = np.sort(np.append(x, asym))
-    y = curve.evaluate(x)
-    oblique = curve.F * x * x + curve.A * x + curve.B
-    slo, shi = curve.solved_range
-    span = shi - slo
-    finite = y[np.isfinite(y)]
-    ylo = max(min(slo, float(finite.min())) if finite.size else slo, slo - span)
-    yhi = min(max(shi, float(finite.max())) if finite.size else shi, shi + span)
-    pad = 0.04 * (yhi - ylo)
-    ylim = (ylo - pad, yhi + pad)
-    y[~((y > ylim[0] - 10 * span) & (y < ylim[1] + 10 * span))] = np.nan
-    if asym is not None:
-        y[x == asym] = np.nan
+    x, y, ylim = _sampled(curve, lo, hi, n)
     x_name, y_name = curve.free_variable, curve.solved_for
     inside = "" if np.any(np.isfinite(curve.points(n))) else " (never inside its sub-square)"
     artists = list(ax.plot(x, y, color="black", lw=1.5,
@@ -93,21 +149,10 @@ def plot_boundary_curve(curve: BoundaryCurve, ax=None, x_range: tuple[float, flo
                                  f"{inside}"))
     outside = []
     if asymptotes:
-        quadratic = f"{curve.F:.3g} {x_name}² + " if curve.F else ""
-        oblique_text = f"{y_name} = {quadratic}{curve.A:.3g} {x_name} {curve.B:+.3g}"
-        if np.any((oblique >= ylim[0]) & (oblique <= ylim[1])):
-            artists += ax.plot(x, oblique, color="grey", ls="--", lw=1,
-                               label=f"oblique asymptote {oblique_text}")
-        else:
-            outside.append(f"oblique {oblique_text}")
-        if asym is not None:
-            if lo < asym < hi:
-                artists.append(ax.axvline(asym, color="grey", ls=":", lw=1,
-                                          label=f"vertical asymptote {x_name} = −D/C = "
-                                                f"{asym:.3g}"))
-            else:
-                outside.append(f"vertical {x_name} = {asym:.3g}")
+        drawn, outside = _draw_asymptotes(ax, curve, x, (lo, hi), ylim)
+        artists += drawn
     flo, fhi = curve.free_range
+    slo, shi = curve.solved_range
     artists += ax.plot([flo, fhi, fhi, flo, flo], [slo, slo, shi, shi, slo], color="tab:green",
                        lw=0.8, label=f"sub-square {x_name} ∈ [{flo:g}, {fhi:g}], "
                                      f"{y_name} ∈ [{slo:g}, {shi:g}]")
@@ -115,12 +160,7 @@ def plot_boundary_curve(curve: BoundaryCurve, ax=None, x_range: tuple[float, flo
     ax.set_ylim(*ylim)
     ax.set_xlabel(x_name)
     ax.set_ylabel(y_name)
-    title = (f"{y_name} = {curve.F:.3g} {x_name}² + " if curve.F else f"{y_name} = ") + \
-        (f"{curve.A:.3g} {x_name} {curve.B:+.3g} {curve.E:+.3g} / ({curve.C:.3g} {x_name} "
-         f"{curve.D:+.3g})")
-    if outside:
-        title += "\nasymptotes outside the view: " + "; ".join(outside)
-    ax.set_title(title, fontsize="small")
+    ax.set_title(_boundary_title(curve, outside), fontsize="small")
     from coordspace.viz.cspace import legend_below
 
     legend_below(ax, ncol=1, fontsize=7)  # under the axes: it covers no line

@@ -94,6 +94,77 @@ def legend_below(ax, handles=None, labels=None, ncol: int = 2, below: float = 0.
                      bbox_transform=anchor, ncol=ncol, borderaxespad=0.0, **kwargs)
 
 
+def _draw_shading(ax, dmap, extent) -> list:
+    """The free space shaded by distance [mm], with its colour bar beside the map."""
+    free = np.ma.masked_where(dmap.collision, dmap.distance * 1000.0)
+    shading = ax.imshow(free.T, origin="lower", extent=extent, cmap="Greens_r", alpha=0.35,
+                        aspect="auto", interpolation="nearest")
+    bar = ax.figure.colorbar(shading, cax=_colorbar_axes(ax))
+    bar.set_label("free space: distance d between the arms [mm]", fontsize=8)
+    bar.ax.tick_params(labelsize=7)
+    return [shading]
+
+
+def _draw_region(ax, dmap, extent) -> list:
+    """The collision region d ≤ d0 in red and, where it has one, its boundary d = d0."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Rectangle
+
+    d0 = dmap.safety_margin
+    region = np.ma.masked_where(~dmap.collision, np.ones_like(dmap.distance))
+    artists = [ax.imshow(region.T, origin="lower", extent=extent, aspect="auto",
+                         cmap=ListedColormap([REGION_COLOR]), alpha=0.75,
+                         interpolation="nearest")]
+    artists.append(ax.add_patch(Rectangle((0, 0), 0, 0, facecolor=REGION_COLOR, alpha=0.75,
+                                          label=f"collision region d ≤ d0 = {d0 * 1000:g} mm")))
+    if np.any(dmap.collision) and not np.all(dmap.collision):
+        artists.append(ax.contour(dmap.s1, dmap.s2, dmap.distance.T, levels=[d0],
+                                  colors=CONTOUR_COLOR, linewidths=1.0))
+        artists += ax.plot([], [], color=CONTOUR_COLOR, lw=1.0, label="its boundary d = d0")
+    return artists
+
+
+def _draw_uncertain(ax, dmap, certificate) -> list:
+    """The certificate's uncertain cells, dotted at their centres."""
+    from coordspace.cspace.certify import UNCERTAIN
+
+    artists = []
+    ii, jj = np.nonzero(certificate.status == UNCERTAIN)
+    if len(ii):
+        artists.append(ax.scatter((dmap.s1[ii] + dmap.s1[ii + 1]) / 2,
+                                  (dmap.s2[jj] + dmap.s2[jj + 1]) / 2, s=2, c="k",
+                                  marker=".", alpha=0.5, linewidths=0))
+        artists += ax.plot([], [], ".", color="k", alpha=0.5, ms=4,  # legible in the legend
+                           label="uncertain cells (not certified either way)")
+    return artists
+
+
+def _draw_curves(ax, curves: Mapping[str, Curve | object] | None) -> list:
+    """Each curve in its style and colour, then the start and goal markers (not clipped)."""
+    artists = []
+    for k, (label, curve) in enumerate((curves or {}).items()):
+        pts = _curve_points(curve)
+        artists += ax.plot(pts[:, 0], pts[:, 1], _CURVE_STYLES[k % 4], lw=2,
+                           color=CURVE_COLORS[k % len(CURVE_COLORS)], label=label)
+    artists += ax.plot([0], [0], "o", color="k", ms=7, clip_on=False, zorder=6,
+                       label="start (0, 0)")
+    artists += ax.plot([1], [1], "*", color="k", ms=11, clip_on=False, zorder=6,
+                       label="goal (1, 1)")
+    return artists
+
+
+def _frame_cspace(ax, names: tuple[str, str] | None, d0: float) -> None:
+    """The unit square at equal aspect, the axis labels (robot names) and the title."""
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    ax.set_aspect("equal")
+    first, second = (robot_label(r, names[r]) if names else f"robot {r + 1}" for r in (0, 1))
+    font = name_font() if names else {}
+    ax.set_xlabel(f"s1: path parameter of {first}", **font)
+    ax.set_ylabel(f"s2: path parameter of {second}", **font)
+    ax.set_title(f"coordination space: collision region d ≤ {d0 * 1000:g} mm (red)", fontsize=9)
+
+
 @with_fonts
 def plot_cspace(
     dmap,
@@ -127,8 +198,6 @@ def plot_cspace(
         The list of artists drawn (the colour bar is the figure's last axes).
     """
     import matplotlib.pyplot as plt
-    from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Rectangle
 
     if names:
         check_glyphs(*names)
@@ -136,51 +205,13 @@ def plot_cspace(
         _, ax = plt.subplots(figsize=(6, 6.5))
     artists = []
     extent = (dmap.s1[0], dmap.s1[-1], dmap.s2[0], dmap.s2[-1])
-    d0 = dmap.safety_margin
     if show_distance and not np.all(dmap.collision):
-        free = np.ma.masked_where(dmap.collision, dmap.distance * 1000.0)
-        shading = ax.imshow(free.T, origin="lower", extent=extent, cmap="Greens_r", alpha=0.35,
-                            aspect="auto", interpolation="nearest")
-        artists.append(shading)
-        bar = ax.figure.colorbar(shading, cax=_colorbar_axes(ax))
-        bar.set_label("free space: distance d between the arms [mm]", fontsize=8)
-        bar.ax.tick_params(labelsize=7)
-    region = np.ma.masked_where(~dmap.collision, np.ones_like(dmap.distance))
-    artists.append(ax.imshow(region.T, origin="lower", extent=extent, aspect="auto",
-                             cmap=ListedColormap([REGION_COLOR]), alpha=0.75,
-                             interpolation="nearest"))
-    artists.append(ax.add_patch(Rectangle((0, 0), 0, 0, facecolor=REGION_COLOR, alpha=0.75,
-                                          label=f"collision region d ≤ d0 = {d0 * 1000:g} mm")))
-    if np.any(dmap.collision) and not np.all(dmap.collision):
-        artists.append(ax.contour(dmap.s1, dmap.s2, dmap.distance.T, levels=[d0],
-                                  colors=CONTOUR_COLOR, linewidths=1.0))
-        artists += ax.plot([], [], color=CONTOUR_COLOR, lw=1.0, label="its boundary d = d0")
+        artists += _draw_shading(ax, dmap, extent)
+    artists += _draw_region(ax, dmap, extent)
     if certificate is not None:
-        from coordspace.cspace.certify import UNCERTAIN
-
-        ii, jj = np.nonzero(certificate.status == UNCERTAIN)
-        if len(ii):
-            artists.append(ax.scatter((dmap.s1[ii] + dmap.s1[ii + 1]) / 2,
-                                      (dmap.s2[jj] + dmap.s2[jj + 1]) / 2, s=2, c="k",
-                                      marker=".", alpha=0.5, linewidths=0))
-            artists += ax.plot([], [], ".", color="k", alpha=0.5, ms=4,  # legible in the legend
-                               label="uncertain cells (not certified either way)")
-    for k, (label, curve) in enumerate((curves or {}).items()):
-        pts = _curve_points(curve)
-        artists += ax.plot(pts[:, 0], pts[:, 1], _CURVE_STYLES[k % 4], lw=2,
-                           color=CURVE_COLORS[k % len(CURVE_COLORS)], label=label)
-    artists += ax.plot([0], [0], "o", color="k", ms=7, clip_on=False, zorder=6,
-                       label="start (0, 0)")
-    artists += ax.plot([1], [1], "*", color="k", ms=11, clip_on=False, zorder=6,
-                       label="goal (1, 1)")
-    ax.set_xlim(0, 1)
-    ax.set_ylim(0, 1)
-    ax.set_aspect("equal")
-    first, second = (robot_label(r, names[r]) if names else f"robot {r + 1}" for r in (0, 1))
-    font = name_font() if names else {}
-    ax.set_xlabel(f"s1: path parameter of {first}", **font)
-    ax.set_ylabel(f"s2: path parameter of {second}", **font)
-    ax.set_title(f"coordination space: collision region d ≤ {d0 * 1000:g} mm (red)", fontsize=9)
+        artists += _draw_uncertain(ax, dmap, certificate)
+    artists += _draw_curves(ax, curves)
+    _frame_cspace(ax, names, dmap.safety_margin)
     if legend is not None:
         cspace_legend(ax, legend)
     return artists
