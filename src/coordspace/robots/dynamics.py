@@ -16,7 +16,7 @@ J_{\omega,j}`, independently of the recursion.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numba as nb
 import numpy as np
@@ -26,7 +26,35 @@ from coordspace.robots.kinematics import _as_configurations, absolute_angles
 if TYPE_CHECKING:
     from coordspace.robots.arm import PlanarArm
 
-__all__ = ["coefficients", "mass_matrix", "rnea"]
+__all__ = ["ArmLinks", "LinkFrames", "coefficients", "mass_matrix", "rnea"]
+
+
+class ArmLinks(NamedTuple):
+    """The links of a planar arm (n joints), as the compiled :func:`coefficients` reads them."""
+
+    #: Direction of the first link at q = 0 [rad].
+    base_angle: float
+    #: Link lengths [m], shape (n,).
+    lengths: np.ndarray
+    #: Distance of each centre of mass from its joint, along the link [m], shape (n,).
+    coms: np.ndarray
+    #: Link masses [kg], shape (n,).
+    masses: np.ndarray
+    #: Inertias about the centres of mass [kg m²], shape (n,).
+    inertias: np.ndarray
+
+
+class LinkFrames(NamedTuple):
+    """One configuration's link directions, and the work arrays of a Newton–Euler pass."""
+
+    #: cos of each link's absolute angle, shape (n,).
+    ux: np.ndarray
+    #: sin of it, shape (n,).
+    uy: np.ndarray
+    #: Work: x of each centre of mass' acceleration [m/s²], shape (n,).
+    com_ax: np.ndarray
+    #: Work: y of it [m/s²], shape (n,).
+    com_ay: np.ndarray
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -132,29 +160,31 @@ def coefficients(arm: PlanarArm, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray,
     """
     q2, dq2, ddq2 = (np.ascontiguousarray(np.asarray(v, dtype=float).reshape(-1, arm.n_joints))
                      for v in (q, dq, ddq))
-    return _coefficients(q2, dq2, ddq2, float(arm.base_angle), float(gravity),
-                         np.asarray(arm.lengths, dtype=float), np.asarray(arm.coms, dtype=float),
-                         np.asarray(arm.masses, dtype=float),
-                         np.asarray(arm.inertias, dtype=float))
+    links = ArmLinks(float(arm.base_angle), *(np.asarray(x, dtype=float) for x in (
+        arm.lengths, arm.coms, arm.masses, arm.inertias)))
+    return _coefficients(q2, dq2, ddq2, links, float(gravity))
 
 
 @nb.njit(cache=True)
-def _rnea_point(ux, uy, omega, alpha, g, lengths, coms, masses, inertias, cx, cy,
-                out):  # pragma: no cover
+def _rnea_point(links, frames, omega, alpha, gravity, out):  # pragma: no cover
     """One Newton–Euler pass (as :func:`rnea`) at one configuration, into ``out`` (n,).
 
-    ux, uy: the links' directions; cx, cy: work arrays (n,).
+    ``links`` the :class:`ArmLinks`; ``frames`` the :class:`LinkFrames` of the
+    configuration; ``omega`` and ``alpha`` the links' absolute angular velocities [rad/s]
+    and accelerations [rad/s²] (n,); ``gravity`` along −y [m/s²].
     """
+    lengths, coms, masses, inertias = links.lengths, links.coms, links.masses, links.inertias
+    ux, uy, com_ax, com_ay = frames.ux, frames.uy, frames.com_ax, frames.com_ay
     n = len(ux)
-    ax, ay = 0.0, g
+    ax, ay = 0.0, gravity
     for j in range(n):
         tx = -alpha[j] * uy[j] - omega[j] * omega[j] * ux[j]
         ty = alpha[j] * ux[j] - omega[j] * omega[j] * uy[j]
-        cx[j], cy[j] = ax + coms[j] * tx, ay + coms[j] * ty
+        com_ax[j], com_ay[j] = ax + coms[j] * tx, ay + coms[j] * ty
         ax, ay = ax + lengths[j] * tx, ay + lengths[j] * ty
     fx, fy, moment = 0.0, 0.0, 0.0
     for j in range(n - 1, -1, -1):
-        ix, iy = masses[j] * cx[j], masses[j] * cy[j]
+        ix, iy = masses[j] * com_ax[j], masses[j] * com_ay[j]
         moment = (inertias[j] * alpha[j] + moment + coms[j] * (ux[j] * iy - uy[j] * ix)
                   + lengths[j] * (ux[j] * fy - uy[j] * fx))
         fx, fy = ix + fx, iy + fy
@@ -162,21 +192,22 @@ def _rnea_point(ux, uy, omega, alpha, g, lengths, coms, masses, inertias, cx, cy
 
 
 @nb.njit(cache=True)
-def _coefficients(q, dq, ddq, base_angle, g, lengths, coms, masses,
-                  inertias):  # pragma: no cover
+def _coefficients(q, dq, ddq, links, gravity):  # pragma: no cover
+    """a, b, c of :func:`coefficients` at the N configurations (N, n) of ``q``, ``dq``, ``ddq``."""
     n_pts, n = q.shape
     a, b, c = np.empty((n_pts, n)), np.empty((n_pts, n)), np.empty((n_pts, n))
-    ux, uy, omega, alpha = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    cx, cy, zero = np.empty(n), np.empty(n), np.zeros(n)
+    omega, alpha, zero = np.empty(n), np.empty(n), np.zeros(n)
+    frames = LinkFrames(np.empty(n), np.empty(n), np.empty(n), np.empty(n))
+    ux, uy = frames.ux, frames.uy
     for i in range(n_pts):
-        s_phi, s_omega, s_alpha = base_angle, 0.0, 0.0
+        phi, speed, accel = links.base_angle, 0.0, 0.0
         for j in range(n):
-            s_phi += q[i, j]
-            s_omega += dq[i, j]
-            s_alpha += ddq[i, j]
-            ux[j], uy[j] = math.cos(s_phi), math.sin(s_phi)
-            omega[j], alpha[j] = s_omega, s_alpha
-        _rnea_point(ux, uy, zero, omega, 0.0, lengths, coms, masses, inertias, cx, cy, a[i])
-        _rnea_point(ux, uy, omega, alpha, 0.0, lengths, coms, masses, inertias, cx, cy, b[i])
-        _rnea_point(ux, uy, zero, zero, g, lengths, coms, masses, inertias, cx, cy, c[i])
+            phi += q[i, j]
+            speed += dq[i, j]
+            accel += ddq[i, j]
+            ux[j], uy[j] = math.cos(phi), math.sin(phi)
+            omega[j], alpha[j] = speed, accel
+        _rnea_point(links, frames, zero, omega, 0.0, a[i])
+        _rnea_point(links, frames, omega, alpha, 0.0, b[i])
+        _rnea_point(links, frames, zero, zero, gravity, c[i])
     return a, b, c

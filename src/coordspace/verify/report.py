@@ -27,13 +27,14 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 from coordspace.exceptions import ModelError
 from coordspace.verify.clearance import ClearanceCertificate, certify_clearance
 from coordspace.verify.consistency import ConsistencyReport, check_consistency
 from coordspace.verify.corners import CornerCheck, check_corners
 from coordspace.verify.limits import LimitAudit, audit_limits
-from coordspace.verify.plan_file import load_plan
+from coordspace.verify.plan_file import PlannedMotion, load_plan
 from coordspace.verify.simulate import (
     DRIFT_RULE,
     OpenLoopSimulation,
@@ -230,14 +231,47 @@ def verify_plan(
     """
     start = time.perf_counter()
     _check_drift_tolerance(drift_tolerance)
+    step = _clamped(progress)
+    step(0.0, "reading the plan")
+    motion = load_plan(directory, require_manifest=require_manifest)
+    logger.info("read %s: %d samples over %.6g s", directory, motion.n_samples, motion.duration)
+    checks = _static_checks(motion, step, tolerance, interpolation_tolerance, path_tolerance,
+                            per_interval)
+    drift = simulate_open_loop(
+        motion, method=method, rtol=rtol, atol=atol,
+        progress=lambda f, m: step(0.1 + 0.9 * f, m))
+    step(1.0, "done")
+    tolerance_m, rule = _drift_gate(drift_tolerance, motion.rate_hz)
+    return VerificationReport(
+        Path(directory), motion.scenario.name, (motion.robots[0].name, motion.robots[1].name),
+        motion.duration, motion.n_samples, motion.rate_hz, *checks, drift, tolerance_m, rule,
+        time.perf_counter() - start)
+
+
+def _clamped(progress: Progress | None) -> Progress:
+    """``progress`` with the fraction clamped to [0, 1] (a no-op for None)."""
 
     def step(fraction: float, message: str) -> None:
         if progress is not None:
             progress(min(max(fraction, 0.0), 1.0), message)
 
-    step(0.0, "reading the plan")
-    motion = load_plan(directory, require_manifest=require_manifest)
-    logger.info("read %s: %d samples over %.6g s", directory, motion.n_samples, motion.duration)
+    return step
+
+
+class _StaticChecks(NamedTuple):
+    """The checks of a plan before its simulation, in :class:`VerificationReport`'s order."""
+
+    consistency: ConsistencyReport
+    limits: LimitAudit
+    steps: StepReport
+    corners: CornerCheck
+    clearance: ClearanceCertificate
+
+
+def _static_checks(motion: PlannedMotion, step: Progress, tolerance: float,
+                   interpolation_tolerance: float, path_tolerance: float,
+                   per_interval: int) -> _StaticChecks:
+    """Checks 1–5 of the module notes (all but the drift), reported to ``step`` up to 0.08."""
     step(0.02, "checking torques against inverse dynamics")
     consistency = check_consistency(motion, tolerance=tolerance, path_tolerance=path_tolerance)
     step(0.04, "auditing the limits")
@@ -252,20 +286,16 @@ def verify_plan(
     clearance = certify_clearance(motion)
     logger.info("clearance ≥ %.6g m guaranteed; limits: largest ratio %.9g", clearance.lower_bound,
                 limits.max_ratio)
-    drift = simulate_open_loop(
-        motion, method=method, rtol=rtol, atol=atol,
-        progress=lambda f, m: step(0.1 + 0.9 * f, m))
-    step(1.0, "done")
-    names = (motion.robots[0].name, motion.robots[1].name)
+    return _StaticChecks(consistency, limits, steps, corners, clearance)
+
+
+def _drift_gate(drift_tolerance: float | str | None, rate_hz: float) -> tuple[float | None, str]:
+    """The drift tolerance [m] (None: reported only) and how it was set, from the option."""
     if drift_tolerance == "auto":
-        tolerance_m, rule = default_drift_tolerance(motion.rate_hz), DRIFT_RULE
-    else:
-        tolerance_m = None if drift_tolerance is None else float(drift_tolerance)
-        rule = "reported only" if drift_tolerance is None else "given"
-    return VerificationReport(
-        Path(directory), motion.scenario.name, names, motion.duration, motion.n_samples,
-        motion.rate_hz, consistency, limits, steps, corners, clearance, drift, tolerance_m,
-        rule, time.perf_counter() - start)
+        return default_drift_tolerance(rate_hz), DRIFT_RULE
+    if drift_tolerance is None:
+        return None, "reported only"
+    return float(drift_tolerance), "given"
 
 
 def _check_drift_tolerance(value: object) -> None:
