@@ -74,7 +74,7 @@ def test_compatible_solo_motions_are_the_answer():
     assert result.best.makespan <= 1.01 * result.lower_bound
     assert result.best.makespan >= result.lower_bound * (1 - 1e-6)
     delay = next(b for b in result.baselines if b.method == "delay (robot 1 first)")
-    assert "starts 0.000 s later" in delay.note  # no delay needed: compatible
+    assert "starts 0.000000 s later" in delay.note  # no delay needed: compatible
     assert result.best.trajectory.audit().passed
 
 

@@ -278,8 +278,17 @@ def clearance_along(
     tolerance: float = 1e-5,
     samples: int = 257,
     max_evaluations: int = 2_000_000,
+    margin: float | None = None,
 ) -> CurveClearance:
     """A guaranteed lower bound of the clearance along a monotone coordination curve.
+
+    Between two samples a and b the curve stays in the box they span (it is monotone), so
+    its distance is at least (d_a + d_b − L1 |Δs1| − L2 |Δs2|) / 2 with the space's
+    Lipschitz constants; intervals whose bound is low are halved until it is within
+    ``tolerance`` of the sampled minimum. Given a ``margin``, only the intervals that do not
+    yet clear it are refined, and the refinement stops at the first sample at or below it:
+    the answer then decides ``is_clear(margin)`` (bound above the margin) or proves a
+    collision (``sampled_minimum`` at or below it), unless both are within ``tolerance``.
 
     Args:
         space: The coordination space.
@@ -290,6 +299,7 @@ def clearance_along(
         tolerance: Refine until the bound is within this of the sampled minimum [m].
         samples: Initial number of samples.
         max_evaluations: Budget of distance evaluations.
+        margin: Decide against this clearance [m] (see above); None: bound the minimum.
 
     Raises:
         ModelError: The sampled curve decreases or leaves the unit square.
@@ -314,7 +324,12 @@ def clearance_along(
             raise ModelError("curve", "decreasing", "must be non-decreasing in both s1 and s2")
         bound = (d[:-1] + d[1:] - l1 * np.abs(ds1) - l2 * np.abs(ds2)) / 2
         target = d.min() - tolerance
-        refine = np.flatnonzero(bound < target)
+        low = bound < target
+        if margin is not None:
+            if d.min() <= margin:  # a sample proves the collision
+                break
+            low &= bound <= margin
+        refine = np.flatnonzero(low)
         if not len(refine) or evaluations >= max_evaluations:
             break
         mid = (sigma[refine] + sigma[refine + 1]) / 2

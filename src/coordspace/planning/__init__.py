@@ -1,6 +1,7 @@
 """Planning: the solo lower bound, baselines and the minimum-makespan planner."""
 
-from coordspace.planning.baselines import diagram_path, least_delay
+from coordspace.planning.baselines import diagram_path
+from coordspace.planning.delay import LeastDelay, least_delay
 from coordspace.planning.motion import MotionCurve, exact_trajectory
 from coordspace.planning.planner import ComparisonRow, PlanCandidate, PlanResult, plan
 from coordspace.planning.solo import (
@@ -13,6 +14,7 @@ from coordspace.planning.solo import (
 
 __all__ = [
     "ComparisonRow",
+    "LeastDelay",
     "MotionCurve",
     "PlanCandidate",
     "PlanResult",

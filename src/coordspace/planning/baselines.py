@@ -2,7 +2,7 @@
 
 - a given curve (the straight s2 = s1, or the scenario's), time-scaled (the paper's approach);
 - delay (Shin & Zheng 1992): both robots on their solo-optimal motions, one of them started
-  later by the least delay that keeps them clear; both orders;
+  later by the least delay that keeps them clear; both orders (:mod:`.delay`);
 - coordination diagram (O'Donnell & Lozano-Pérez 1989): the shortest monotone path through
   the certified-free cells of the map, smoothed, then time-scaled.
 """
@@ -14,58 +14,10 @@ from numba import njit
 
 from coordspace.cspace import FREE, CoordinationMap, clearance_along
 from coordspace.cspace.space import CoordinationSpace
-from coordspace.exceptions import CoordspaceError, DelayError, PlanningError
-from coordspace.planning.motion import MotionCurve
-from coordspace.planning.solo import SoloMotion
+from coordspace.exceptions import CoordspaceError, PlanningError
 from coordspace.timing import CoordinationCurve
 
-__all__ = ["diagram_path", "least_delay", "smooth_monotone"]
-
-
-def least_delay(space: CoordinationSpace, solos: tuple[SoloMotion, SoloMotion],
-                leader: int, steps: int = 60) -> tuple[MotionCurve, object]:
-    """The least start delay of the other robot that keeps the solo motions clear.
-
-    Scans delays from 0 to the leader's duration, refines the first sampled-clear one by
-    bisection, then certifies it (growing the delay until the certified bound clears the
-    margin). A clear window narrower than one scan step can be missed.
-
-    Returns:
-        The delayed motion pair as a :class:`MotionCurve` and its certified clearance.
-
-    Raises:
-        DelayError: No delay up to the leader's arrival keeps them clear, or none that does
-            can be certified.
-    """
-    d0 = space.safety_margin
-    follower = 1 - leader
-    probe = np.linspace(0.0, 1.0, 600)
-
-    def motion(delay: float) -> MotionCurve:
-        starts = (0.0, delay) if leader == 0 else (delay, 0.0)
-        return MotionCurve(solos, starts, f"delay: robot {follower + 1} starts {delay:.3f} s "
-                                          "later")
-
-    def sampled_clear(delay: float) -> bool:
-        return bool(space.distance(*motion(delay)(probe)).distance.min() > d0)
-
-    delays = np.linspace(0.0, solos[leader].duration, steps)
-    first = next((d for d in delays if sampled_clear(d)), None)
-    if first is None:
-        raise DelayError(leader, float(delays[-1]), certified=False)
-    lo, hi = max(0.0, first - delays[1]), first
-    if hi > 0:
-        for _ in range(25):
-            mid = (lo + hi) / 2
-            lo, hi = (lo, mid) if sampled_clear(mid) else (mid, hi)
-    delay = hi
-    for _ in range(30):
-        curve = motion(delay)
-        cl = clearance_along(space, curve)
-        if cl.is_clear(d0):
-            return curve, cl
-        delay = delay * 1.02 + 1e-3 * solos[leader].duration
-    raise DelayError(leader, delay, certified=True)
+__all__ = ["diagram_path", "smooth_monotone"]
 
 
 @njit(cache=True)

@@ -29,8 +29,14 @@ from coordspace.cspace import (
     require_monotone_path,
 )
 from coordspace.defaults import GRIDPOINTS, PLANNER_RESOLUTION
-from coordspace.exceptions import CoordspaceError, NoCoordinationError, PlanningError
-from coordspace.planning.baselines import diagram_path, least_delay, smooth_monotone
+from coordspace.exceptions import (
+    CoordspaceError,
+    DelayError,
+    NoCoordinationError,
+    PlanningError,
+)
+from coordspace.planning.baselines import diagram_path, smooth_monotone
+from coordspace.planning.delay import LeastDelay, least_delay
 from coordspace.planning.motion import MotionCurve, exact_trajectory
 from coordspace.planning.refine import refine_curve
 from coordspace.planning.solo import solo_motions
@@ -106,6 +112,10 @@ class PlanResult:
         solo_durations: (T1*, T2*) [s].
         coordination_map: The mapped coordination space.
         planning_time: Total wall time [s].
+        orders: Per pure passing order (index: the robot that passes every component
+            first) its least delay (:class:`~coordspace.planning.delay.LeastDelay`), or the
+            :class:`~coordspace.exceptions.DelayError` that shows the order impossible
+            (``certified`` False) or its delay uncertifiable (``docs/optimality.md``).
     """
 
     best: PlanCandidate
@@ -114,6 +124,26 @@ class PlanResult:
     solo_durations: tuple[float, float]
     coordination_map: object = field(repr=False)
     planning_time: float = 0.0
+    orders: tuple[LeastDelay | DelayError | None, LeastDelay | DelayError | None] = (None, None)
+
+    @property
+    def optimum_bound(self) -> float:
+        """The best proven lower bound of every coordination's makespan [s].
+
+        With one collision component every collision-free coordination passes it in one of
+        the two pure orders, whose optimum is the least delay: the bound is the smaller of
+        the two orders' lower bounds, an order shown impossible counting as infinite.
+        Otherwise (several components, or an order left undecided) T_lb = max(T1*, T2*).
+        """
+        if len(self.coordination_map.components) != 1:
+            return self.lower_bound
+        bounds = []
+        for order in self.orders:
+            if isinstance(order, LeastDelay):
+                bounds.append(order.lower_bound)
+            elif not (isinstance(order, DelayError) and not order.certified):
+                return self.lower_bound  # undecided: no claim beyond T_lb
+        return max(self.lower_bound, min(bounds, default=math.inf))
 
     @property
     def gap(self) -> float:
@@ -242,20 +272,31 @@ def _given_baselines(cands: _Candidates) -> list[PlanCandidate]:
     return baselines
 
 
-def _delay_baselines(cands: _Candidates, solos, baselines: list, tried: list) -> None:
+def _delay_baselines(cands: _Candidates, solos, baselines: list, tried: list
+                     ) -> tuple:
     """Append each delay motion to ``baselines``, and the feasible ones to ``tried``.
 
     A feasible delay motion joins ``tried`` twice: as it is, and re-timed along its curve.
+
+    Returns:
+        Per pure order (index: the leader) its :class:`LeastDelay`, or the
+        :class:`DelayError` that shows it impossible or uncertifiable.
     """
     scenario, space = cands.scenario, cands.space
+    orders: list[LeastDelay | DelayError | None] = [None, None]
     for leader in (0, 1):
         name = f"delay (robot {leader + 1} first)"
 
         def delay_candidate(leader=leader, name=name):
-            curve, cl = least_delay(space, solos, leader)
-            exact = exact_trajectory(scenario, curve)
-            return PlanCandidate(name, exact.duration, cl.lower_bound, 0.0, curve, exact,
-                                 curve.label.removeprefix("delay: "))
+            try:
+                found = least_delay(space, solos, leader)
+            except DelayError as exc:
+                orders[leader] = exc
+                raise
+            orders[leader] = found
+            exact = exact_trajectory(scenario, found.curve)
+            return PlanCandidate(name, exact.duration, found.clearance.lower_bound, 0.0,
+                                 found.curve, exact, found.curve.label.removeprefix("delay: "))
 
         cand = _timed(name, delay_candidate)
         baselines.append(cand)
@@ -263,13 +304,14 @@ def _delay_baselines(cands: _Candidates, solos, baselines: list, tried: list) ->
             tried.append(cand)
             tried.append(_timed(name, lambda c=cand: cands.along("planner", c.curve,
                                                                  f"{c.method}, re-timed")))
+    return orders[0], orders[1]
 
 
-def _baselines(cands: _Candidates, solos, cmap) -> tuple[list, list]:
-    """The baselines, in their fixed order, and the candidates they give the planner."""
+def _baselines(cands: _Candidates, solos, cmap) -> tuple[list, list, tuple]:
+    """The baselines, the candidates they give the planner, and each pure order's delay."""
     baselines = _given_baselines(cands)
     tried = []
-    _delay_baselines(cands, solos, baselines, tried)
+    orders = _delay_baselines(cands, solos, baselines, tried)
 
     def diagram():
         curve = smooth_monotone(cands.space, diagram_path(cmap))
@@ -277,7 +319,7 @@ def _baselines(cands: _Candidates, solos, cmap) -> tuple[list, list]:
 
     baselines.append(_timed("coordination diagram", diagram))
     tried += [b for b in baselines if b.trajectory is not None and b not in tried]
-    return baselines, tried
+    return baselines, tried, orders
 
 
 def _planner_candidates(cands: _Candidates, solos, baselines, refine_evaluations: int,
@@ -378,7 +420,7 @@ def plan(
     # optimum at 1000 knots); the winner is then timed exactly
     cands = _Candidates(scenario, cmap.space, _fast_method(scenario), gridpoints)
     report(0.25, "baselines")
-    baselines, tried = _baselines(cands, solos, cmap)
+    baselines, tried, orders = _baselines(cands, solos, cmap)
     report(0.45, "planner")
     tried += _planner_candidates(cands, solos, baselines, refine_evaluations, report)
     best = _fastest_audited(tried)
@@ -387,4 +429,4 @@ def plan(
     best = PlanCandidate("planner", trajectory.duration, best.clearance, total, best.curve,
                          trajectory, best.note)
     report(1.0, "done")
-    return PlanResult(best, tuple(baselines), t_lb, fine, cmap, total)
+    return PlanResult(best, tuple(baselines), t_lb, fine, cmap, total, orders)
