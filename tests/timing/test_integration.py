@@ -157,7 +157,7 @@ def test_velocity_limited_case_has_arcs_of_both_kinds(demo):
     m = len(system.limits.torque_lower)
     assert np.any(on_arc & (which < m))  # a joint velocity limit
     assert np.any(on_arc & (which >= m))  # a path-speed limit
-    assert any(p["kind"] == "velocity_limit" for p in solution.info.switching_points)
+    assert any(p.kind == "velocity_limit" for p in solution.info.switching_points)
     assert np.all(solution.x <= x_vel * (1 + 1e-7))  # 1e-7: the coefficient splines
 
 
@@ -180,11 +180,11 @@ def test_touches_the_mvc_at_tangent_switching_points(demo):
     system = system_of(demo, WAVY)
     solution = solve_integration(system)
     points = solution.info.switching_points
-    assert [p["kind"] for p in points] == ["tangent", "tangent"]
+    assert [p.kind for p in points] == ["tangent", "tangent"]
     for p in points:
-        k = int(np.argmin(np.abs(solution.sigma - p["sigma"])))
+        k = int(np.argmin(np.abs(solution.sigma - p.sigma)))
         assert solution.x[k] == pytest.approx(solution.max_velocity[k], rel=1e-9)
-        assert 0 < p["sigma"] < 1
+        assert 0 < p.sigma < 1
     assert len(solution.info.control_switches) == 3  # β → α before each tangent and at the end
 
 

@@ -7,7 +7,7 @@ import dataclasses
 import pytest
 
 from coordspace.io import demo_scenario_path, load_scenario
-from coordspace.timing import CoordinationCurve, SolutionInfo, time_scale
+from coordspace.timing import CoordinationCurve, SolutionInfo, SwitchingPoint, time_scale
 
 
 @pytest.fixture(scope="module")
@@ -39,6 +39,7 @@ def test_the_demo_duration_is_unchanged_and_its_info_named(demo, curve):
     assert info.steps == len(trajectory.solution.sigma) - 1
     assert info.error_estimate > 0 and info.run_time > 0 and info.grid_points >= 8
     assert isinstance(info.switching_points, tuple)
+    assert all(isinstance(p, SwitchingPoint) for p in info.switching_points)
     assert isinstance(info.control_switches, tuple)
 
 
@@ -77,3 +78,22 @@ def test_the_mapping_access_is_deprecated_but_works():
         info["fallback"]
     with pytest.warns(DeprecationWarning):
         assert "method_requested" in info and "fallback" not in info
+
+
+def test_switching_points_are_named_and_frozen(demo):
+    wavy = CoordinationCurve.from_expression("s1+0.15*sin(2*pi*s1)")
+    points = time_scale(demo, wavy, method="integration").solution.info.switching_points
+    assert points and all(isinstance(p, SwitchingPoint) for p in points)
+    assert [p.sigma for p in points] == sorted(p.sigma for p in points)
+    kinds = {"tangent", "discontinuity", "zero_inertia", "velocity_limit"}
+    for p in points:
+        assert 0 < p.sigma < 1 and p.x > 0 and p.kind in kinds
+        assert isinstance(p.sigma, float) and isinstance(p.x, float)
+    point = points[0]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        point.kind = "tangent"  # type: ignore[misc]
+    assert point == SwitchingPoint(point.sigma, point.x, point.kind)
+    with pytest.warns(DeprecationWarning):
+        assert point["kind"] == point.kind
+    with pytest.warns(DeprecationWarning), pytest.raises(KeyError):
+        point["speed"]

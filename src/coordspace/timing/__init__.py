@@ -3,7 +3,7 @@
 from coordspace.curves import CoordinationCurve, CurveSample
 from coordspace.timing.audit import AuditReport, ConstraintRatios, SaturationReport
 from coordspace.timing.constraints import LinearConstraints, linear_constraints
-from coordspace.timing.solution import InfeasibleError, PhaseSolution, SolutionInfo
+from coordspace.timing.solution import InfeasibleError, PhaseSolution, SolutionInfo, SwitchingPoint
 from coordspace.timing.system import CoupledSystem, SystemLimits, SystemSample
 from coordspace.timing.timescale import METHODS, time_scale, timing_grid
 from coordspace.timing.trajectory import RobotMotion, Trajectory, TrajectorySample
@@ -21,6 +21,7 @@ __all__ = [
     "RobotMotion",
     "SaturationReport",
     "SolutionInfo",
+    "SwitchingPoint",
     "SystemLimits",
     "SystemSample",
     "Trajectory",

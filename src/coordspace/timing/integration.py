@@ -32,9 +32,10 @@ chord (x linear) between the knots, which keeps the knots dense where the arcs b
 The duration agrees with the converged optimum to ~1e-8 relative on the demo.
 
 The stepping is in :mod:`~coordspace.timing.integration_steps`, the sweeps in
-:mod:`~coordspace.timing.integration_passes`, the switching points in
-:mod:`~coordspace.timing.switching`; this module assembles the sweeps per phase (between
-stops) and validates.
+:mod:`~coordspace.timing.integration_passes` (their stages and caps in
+:mod:`~coordspace.timing.integration_stages`), the switching points in
+:mod:`~coordspace.timing.switching`; :mod:`~coordspace.timing.integration_phase` assembles
+the sweeps of one phase (between stops), and this module joins the phases and validates.
 """
 
 from __future__ import annotations
@@ -46,137 +47,18 @@ import numpy as np
 
 from coordspace.exceptions import ModelError
 from coordspace.timing.integration_kinks import kink_knots
-from coordspace.timing.integration_passes import (
-    END_TOO_FAST,
-    END_UNREACHABLE,
-    OK,
-    START_TOO_FAST,
-    TOO_MANY,
-    ForwardKnots,
-    backward_pass,
-    forward_pass,
+from coordspace.timing.integration_phase import (
+    PhaseEnds,
+    PhaseMotion,
+    StepArraysFull,
+    infeasible,
+    integrate_phase,
 )
-from coordspace.timing.integration_steps import (
-    KnotCurve,
-    StepTolerances,
-    dopri_step,
-    stage_errors,
-)
-from coordspace.timing.phase_plane import (
-    TORQUE,
-    accel_bounds,
-    build_model,
-    grid_mvc,
-    mvc,
-    on_mvc,
-    row_name,
-    scratch,
-)
-from coordspace.timing.solution import InfeasibleError, PhaseSolution, stage_durations
-from coordspace.timing.switching import classify
+from coordspace.timing.integration_steps import StepTolerances, stage_errors
+from coordspace.timing.phase_plane import TORQUE, build_model, grid_mvc, row_name
+from coordspace.timing.solution import PhaseSolution, stage_durations
 
 __all__ = ["solve_integration"]
-
-
-def _forward_buffers(cap: int) -> ForwardKnots:
-    return ForwardKnots(*(np.empty(cap) for _ in range(4)),
-                        *(np.empty(cap, dtype=np.int64) for _ in range(2)))
-
-
-class _Full(Exception):
-    """The step arrays are full."""
-
-
-def _phase(system, model, breaks, lo, hi, xs, xe, tolerance, knot_tolerance, x_ref, cap):
-    """The motion between two stops (ends or corners): knots, stage σ̈, switching points."""
-    empty = np.empty(0)
-    tolerances = StepTolerances(tolerance, knot_tolerance, x_ref, 0.05)
-    switching, control = [], []
-    if xs > mvc(model, lo, scratch(model))[0] * (1 + 1e-9):
-        _check(system, model, START_TOO_FAST, lo)
-    # 1. forward from the start with σ̈ = β until the MVC
-    fwd = _forward_buffers(cap)
-    nf, _, _, status, _ = forward_pass(model, breaks, KnotCurve(empty, empty, empty, empty, empty),
-                                       lo, hi, xs, False, tolerances, fwd)
-    _check(system, model, status, hi)
-    fs, fx, f0, f1 = fwd.sigma[:nf], fwd.x[:nf], fwd.accel_start[:nf - 1], fwd.accel_end[:nf - 1]
-    if fs[-1] >= hi and fx[-1] < xe * (1.0 - 1e-6) - 1e-12 * x_ref:
-        _check(system, model, END_UNREACHABLE, hi)
-    # 2. backward from the end: B, down to where it meets the forward curve
-    # B's buffers, in the sweep's (descending) order: accel_start at each stage's upper end
-    back = KnotCurve(np.empty(cap), np.empty(cap), np.empty(cap), np.empty(cap),
-                     np.empty(cap, dtype=np.int64))
-    nb_, status, meet = backward_pass(model, breaks, lo, hi, xe, tolerances,
-                                      KnotCurve(fs, fx, f0, f1, np.empty(0, dtype=np.int64)), back)
-    _check(system, model, status, meet)
-    bs, bx = back.sigma[:nb_][::-1].copy(), back.x[:nb_][::-1].copy()
-    bt, b0, b1 = (a[:nb_ - 1][::-1].copy()
-                  for a in (back.stage_type, back.accel_end, back.accel_start))
-    # the forward curve up to the meeting point, its last step ending there
-    k = int(np.searchsorted(fs, meet, side="left")) - 1
-    if k >= 0 and meet > fs[k] and k == len(fs) - 1:
-        # B meets F beyond its end, where F reached the MVC: F goes on along the MVC
-        work = scratch(model)
-        u_start = on_mvc(model, fs[k], work, lo, hi, 1)[1]
-        x_meet, u_end, _ = on_mvc(model, meet, work, lo, hi, 1)
-        head = (np.append(fs, meet), np.append(fx, x_meet), np.append(f0, u_start),
-                np.append(f1, u_end))
-    elif k >= 0 and meet > fs[k]:
-        work = scratch(model)
-        x_meet, k7, _ = dopri_step(model, work, fs[k], fx[k], 2 * f0[k], meet - fs[k], 1)
-        head = (np.append(fs[:k + 1], meet), np.append(fx[:k + 1], x_meet),
-                np.append(f0[:k], f0[k]), np.append(f1[:k], 0.5 * k7))
-    else:
-        head = (fs[:1], fx[:1], empty, empty)
-    bx[0] = head[1][-1]
-    control.append(float(meet))
-    # 3. on from the meeting point along B, leaving it with σ̈ = β where it can
-    fwd = _forward_buffers(cap)
-    n, n_leave, n_meet, status, where = forward_pass(
-        model, breaks, KnotCurve(bs, bx, b0, b1, bt), meet, hi, bx[0], True, tolerances, fwd)
-    _check(system, model, status, where)
-    ks = np.concatenate((head[0][:-1], fwd.sigma[:n]))
-    kx = np.concatenate((head[1][:-1], fwd.x[:n]))
-    k_0 = len(head[0]) - 1
-    for i in fwd.leaves[:n_leave]:
-        at = k_0 + abs(int(i))
-        kind = "velocity_limit" if i < 0 else classify(model, float(ks[at]), breaks)
-        switching.append({"sigma": float(ks[at]), "x": float(kx[at]), "kind": kind})
-    control += [float(ks[k_0 + i]) for i in fwd.meets[:n_meet]]
-    u0 = np.concatenate((head[2], fwd.accel_start[:n - 1]))
-    u1 = np.concatenate((head[3], fwd.accel_end[:n - 1]))
-    keep = np.flatnonzero(np.diff(ks) > 0)
-    knots = np.stack((ks[np.append(keep, len(ks) - 1)], kx[np.append(keep, len(ks) - 1)]))
-    return knots, np.stack((u0[keep], u1[keep])), switching, control
-
-
-def _fail(system, message: str, sigma: float, constraint: str) -> InfeasibleError:
-    cs = system.curve.evaluate(np.array([float(sigma)]))
-    return InfeasibleError(message, sigma, float(cs.s1[0]), float(cs.s2[0]), constraint)
-
-
-def _check(system, model, status: int, where: float) -> None:
-    """Raise for a failed sweep, saying where and which limit."""
-    if status == OK:
-        return
-    if status == TOO_MANY:
-        raise _Full
-    limits = system.limits
-    f = scratch(model)
-    x_max, kind, ri, _, _ = mvc(model, where, f)
-    if status == END_TOO_FAST:
-        raise _fail(system, f"the end speed exceeds the maximum-velocity curve (σ̇² ≤ "
-                    f"{x_max:.6g} 1/s²)", where, row_name(limits, kind, ri))
-    if status == START_TOO_FAST:
-        raise _fail(system, "the start speed is too high to brake in time for the limits "
-                    "ahead", where, "deceleration limits")
-    if status == END_UNREACHABLE:
-        raise _fail(system, "the end speed cannot be reached: even the largest "
-                    "acceleration falls short", where, "acceleration limits")
-    row = accel_bounds(model, f, 0.0)[2]
-    raise _fail(system, "the motion cannot brake to the end speed: even the largest "
-                "deceleration is not enough (σ̇ reaches 0 before the end)", where,
-                row_name(limits, TORQUE, row))
 
 
 def _split_kinks(model, sigma, x, u_stage):
@@ -247,8 +129,8 @@ def solve_integration(
     Returns:
         The solution (method "integration"), knots at the accepted steps, σ̈ at both ends
         of each stage (``solution.ddsigma``). Its ``info`` (a :class:`SolutionInfo`) has
-        ``switching_points`` (dicts of σ, x and kind: "tangent", "discontinuity",
-        "zero_inertia" or "velocity_limit"),
+        ``switching_points`` (:class:`~coordspace.timing.solution.SwitchingPoint`: σ, x
+        and kind, "tangent", "discontinuity", "zero_inertia" or "velocity_limit"),
         ``control_switches`` (σ where the motion meets B, σ̈ switching from β to α),
         ``steps``, ``error_estimate`` [s] (the difference from a Richardson-extrapolated
         chord time of the stages, plus the integration tolerance times the duration),
@@ -261,52 +143,20 @@ def solve_integration(
             points, or max_knots too small.
     """
     start_time = time.perf_counter()
-    for name, value in (("x_start", x_start), ("x_end", x_end)):
-        if not (np.isfinite(value) and value >= 0):
-            raise ModelError(name, value, "must be ≥ 0 [1/s²]")
-    for name, value in (("tolerance", tolerance), ("knot_tolerance", knot_tolerance)):
-        if not (np.isfinite(value) and 0 < value < 1):
-            raise ModelError(name, value, "must lie in (0, 1)")
-    if int(grid_points) != grid_points or grid_points < 8:
-        raise ModelError("grid_points", grid_points, "must be an integer ≥ 8")
-    limits = system.limits
+    _check_arguments(x_start, x_end, tolerance, knot_tolerance, grid_points)
     model, sample, breaks = build_model(system, grid_points)
-    x_max, _, rows, rest_ok = grid_mvc(model, sample.sigma)
-    if not rest_ok.all():
-        i = int(np.argmin(rest_ok))
-        names = [row_name(limits, TORQUE, int(r)) for r in dict.fromkeys(rows[i])]
-        raise _fail(system, "the limits cannot be met even at rest (x_max = 0): a holding "
-                    "torque exceeds what the other limits allow", sample.sigma[i],
-                    " against ".join(names))
-    finite = x_max[np.isfinite(x_max)]
-    x_ref = float(finite.max()) if len(finite) else 1.0
-    ends = np.unique(np.concatenate(([0.0, 1.0], system.stops)))
-    knots, stages, switching, control = [], [], [], []
-    for lo, hi in itertools.pairwise(ends):
-        xs = float(x_start) if lo == 0.0 else 0.0
-        xe = float(x_end) if hi == 1.0 else 0.0
-        # a phase ending at a stop is integrated up to just left of it, so that its end
-        # sees the coefficients of its own side (they jump at a corner of a path)
-        top = hi if hi == 1.0 else hi - 4e-16
-        cap = min(int(max_knots), 16384)
-        while True:
-            try:
-                part = _phase(system, model, breaks, lo, top, xs, xe, tolerance,
-                              knot_tolerance, x_ref, cap)
-                part[0][0, -1] = hi
-                break
-            except _Full:
-                if cap >= max_knots:
-                    raise ModelError("max_knots", max_knots, "is too small for the "
-                                     "tolerances") from None
-                cap = min(4 * cap, int(max_knots))
-        knots.append(part[0])
-        stages.append(part[1])
-        switching += part[2]
-        control += part[3]
-    sigma = np.concatenate([k[0, int(i > 0):] for i, k in enumerate(knots)])
-    x = np.maximum(np.concatenate([k[1, int(i > 0):] for i, k in enumerate(knots)]), 0.0)
-    u_stage = np.concatenate(stages, axis=1)
+    tolerances = StepTolerances(tolerance, knot_tolerance, _x_scale(system, model, sample),
+                                0.05)
+    stops = np.unique(np.concatenate(([0.0, 1.0], system.stops)))
+    phases = [_solve_phase(system, model, breaks,
+                           PhaseEnds(lo, hi, float(x_start) if lo == 0.0 else 0.0,
+                                     float(x_end) if hi == 1.0 else 0.0),
+                           tolerances, max_knots)
+              for lo, hi in itertools.pairwise(stops)]
+    sigma = np.concatenate([p.sigma[int(i > 0):] for i, p in enumerate(phases)])
+    x = np.maximum(np.concatenate([p.x[int(i > 0):] for i, p in enumerate(phases)]), 0.0)
+    u_stage = np.stack((np.concatenate([p.accel_start for p in phases]),
+                        np.concatenate([p.accel_end for p in phases])))
     sigma, x, u_stage = _consistent_slivers(*_split_kinks(model, sigma, x, u_stage))
     h = np.diff(sigma)
     solution = PhaseSolution("integration", sigma, x, np.diff(x) / (2 * h),
@@ -318,7 +168,62 @@ def solve_integration(
     richardson = float(np.sum(stage_durations(sigma, x)
                               - stage_errors(sigma, x, u_stage[0], u_stage[1])))
     return solution.with_info(
-        switching_points=tuple(switching), control_switches=tuple(control),
+        switching_points=tuple(itertools.chain.from_iterable(p.switching_points
+                                                             for p in phases)),
+        control_switches=tuple(itertools.chain.from_iterable(p.control_switches
+                                                             for p in phases)),
         steps=len(sigma) - 1,
         error_estimate=float(abs(duration - richardson) + tolerance * duration),
         grid_points=len(sample.sigma), run_time=time.perf_counter() - start_time)
+
+
+def _check_arguments(x_start, x_end, tolerance, knot_tolerance, grid_points) -> None:
+    """Raise ModelError for arguments of :func:`solve_integration` out of their range."""
+    for name, value in (("x_start", x_start), ("x_end", x_end)):
+        if not (np.isfinite(value) and value >= 0):
+            raise ModelError(name, value, "must be ≥ 0 [1/s²]")
+    for name, value in (("tolerance", tolerance), ("knot_tolerance", knot_tolerance)):
+        if not (np.isfinite(value) and 0 < value < 1):
+            raise ModelError(name, value, "must lie in (0, 1)")
+    if int(grid_points) != grid_points or grid_points < 8:
+        raise ModelError("grid_points", grid_points, "must be an integer ≥ 8")
+
+
+def _x_scale(system, model, sample) -> float:
+    """The largest finite x_max [1/s²] on the spline grid (1 where none is finite).
+
+    Raises InfeasibleError where the limits cannot be met even at rest (x_max = 0).
+    """
+    x_max, _, rows, rest_ok = grid_mvc(model, sample.sigma)
+    if not rest_ok.all():
+        i = int(np.argmin(rest_ok))
+        names = [row_name(system.limits, TORQUE, int(r)) for r in dict.fromkeys(rows[i])]
+        raise infeasible(system, "the limits cannot be met even at rest (x_max = 0): a "
+                         "holding torque exceeds what the other limits allow",
+                         sample.sigma[i], " against ".join(names))
+    finite = x_max[np.isfinite(x_max)]
+    return float(finite.max()) if len(finite) else 1.0
+
+
+def _solve_phase(system, model, breaks, ends: PhaseEnds, tolerances: StepTolerances,
+                 max_knots: int) -> PhaseMotion:
+    """The motion of one phase, the step arrays grown (up to ``max_knots``) until it fits.
+
+    A phase ending at a stop is integrated up to just left of it, so that its end sees the
+    coefficients of its own side (they jump at a corner of a path); its last knot is then
+    set to the stop.
+    """
+    top = ends.hi if ends.hi == 1.0 else ends.hi - 4e-16
+    cap = min(int(max_knots), 16384)
+    while True:
+        try:
+            motion = integrate_phase(system, model, breaks, ends._replace(hi=top), tolerances,
+                                     cap)
+        except StepArraysFull:
+            if cap >= max_knots:
+                raise ModelError("max_knots", max_knots, "is too small for the "
+                                 "tolerances") from None
+            cap = min(4 * cap, int(max_knots))
+        else:
+            motion.sigma[-1] = ends.hi
+            return motion

@@ -21,6 +21,7 @@ from coordspace.timing.phase_plane import accel_bounds, mvc_at
 __all__ = [
     "FREE_STAGE",
     "MVC_STAGE",
+    "BangStep",
     "KnotCurve",
     "StepTolerances",
     "bang_slope",
@@ -47,6 +48,21 @@ class StepTolerances(NamedTuple):
     x_ref: float
     #: Longest step in σ.
     h_max: float
+
+
+class BangStep(NamedTuple):
+    """A step of a bang arc (σ̈ = β forward, α backward) from one point of the phase plane."""
+
+    #: σ at the start of the step.
+    sigma: float
+    #: x = σ̇² [1/s²] at the start.
+    x: float
+    #: dx/dσ = 2σ̈ [1/s²] at the start (:func:`bang_slope`, the first Dormand–Prince stage).
+    slope: float
+    #: Length of the step in σ (> 0; it goes to σ + direction · length).
+    length: float
+    #: +1 forward (σ̈ = β), −1 backward (σ̈ = α).
+    direction: int
 
 
 class KnotCurve(NamedTuple):
@@ -199,16 +215,19 @@ def _gap(model, f, sigma, x, lo, hi, cap):
 
 
 @nb.njit(cache=True)
-def locate_cap(model, f, s, x, k1, h, d, lo, hi, cap, x_ref):
-    """Bracket [ha, hb] of the step length at which the step reaches its cap (Illinois).
+def locate_cap(model, f, step, lo, hi, cap, x_ref):
+    """Bracket [ha, hb] of the step length at which ``step`` reaches its cap (Illinois).
 
-    ``cap`` is a :class:`KnotCurve` (F or B), or one with empty arrays for the MVC.
-    For the MVC, ha lies below it and hb above; for a curve of knots (F or B) the point on
-    it is returned as both ends as soon as it is found to 1e-14 · x_ref.
+    ``step`` is a :class:`BangStep` (its length the longest tried); ``cap`` is a
+    :class:`KnotCurve` (F or B), or one with empty arrays for the MVC; ``x_ref`` [1/s²] is
+    the scale of x (:class:`StepTolerances`). For the MVC, ha lies below it and hb above;
+    for a curve of knots (F or B) the point on it is returned as both ends as soon as it is
+    found to 1e-14 · x_ref.
     """
-    ha, hb = 0.0, h
+    s, x, k1, d = step.sigma, step.x, step.slope, step.direction
+    ha, hb = 0.0, step.length
     pa = _gap(model, f, s, x, lo, hi, cap)
-    pb = _gap(model, f, s + d * h, dopri_step(model, f, s, x, k1, d * h, d)[0], lo, hi, cap)
+    pb = _gap(model, f, s + d * hb, dopri_step(model, f, s, x, k1, d * hb, d)[0], lo, hi, cap)
     side = 0
     for _ in range(100):
         hc = hb - pb * (hb - ha) / (pb - pa) if pb != pa else 0.5 * (ha + hb)

@@ -31,8 +31,38 @@ import numpy as np
 
 from coordspace.exceptions import InfeasibleError
 
-__all__ = ["InfeasibleError", "PhaseSolution", "SolutionInfo", "stage_durations",
-           "stage_times"]
+__all__ = ["InfeasibleError", "PhaseSolution", "SolutionInfo", "SwitchingPoint",
+           "stage_durations", "stage_times"]
+
+
+@dataclass(frozen=True)
+class SwitchingPoint:
+    """A switching point of the exact integration: where the motion leaves the MVC (immutable).
+
+    There the time-optimal motion leaves the maximum-velocity curve, or a velocity-limit arc
+    of the braking curve, and accelerates again with σ̈ = β.
+
+    Attributes:
+        sigma: The curve parameter σ of the point [−].
+        x: σ̇² there [1/s²].
+        kind: What makes it one: ``"tangent"`` (the braking curve touches a smooth torque
+            MVC), ``"discontinuity"`` (the MVC or its slope jumps: a breakpoint of the
+            coefficients, or a change of the binding rows), ``"zero_inertia"`` (a binding
+            row has A_k = 0) or ``"velocity_limit"`` (the MVC there is a velocity-type
+            limit: the end of a velocity-limit arc).
+    """
+
+    sigma: float
+    x: float
+    kind: str
+
+    def __getitem__(self, key: str):
+        """Deprecated: the attribute ``key`` (switching points were dicts)."""
+        warnings.warn("a SwitchingPoint as a mapping (point[key]) is deprecated: use its "
+                      "attributes", DeprecationWarning, stacklevel=2)
+        if key not in ("sigma", "x", "kind"):
+            raise KeyError(key)
+        return getattr(self, key)
 
 
 @dataclass(frozen=True)
@@ -58,9 +88,8 @@ class SolutionInfo:
         solve_time: Reachability and dynamic programming: time of the solver itself [s].
         n_sigma: Dynamic programming: σ grid points [−].
         n_velocity: Dynamic programming: σ̇ levels per σ [−].
-        switching_points: Integration: where the motion switches, as dicts of ``sigma``,
-            ``x`` [1/s²] and ``kind`` (``"tangent"``, ``"discontinuity"``,
-            ``"zero_inertia"`` or ``"velocity_limit"``).
+        switching_points: Integration: where the motion switches, in increasing σ
+            (:class:`SwitchingPoint`: ``sigma``, ``x`` [1/s²] and ``kind``).
         control_switches: Integration: σ where the motion meets the deceleration curve, σ̈
             switching from β to α.
         steps: Integration: accepted steps (stages) [−].
@@ -79,7 +108,7 @@ class SolutionInfo:
     solve_time: float | None = None
     n_sigma: int | None = None
     n_velocity: int | None = None
-    switching_points: tuple[dict, ...] | None = None
+    switching_points: tuple[SwitchingPoint, ...] | None = None
     control_switches: tuple[float, ...] | None = None
     steps: int | None = None
     error_estimate: float | None = None
