@@ -26,7 +26,11 @@ def test_demo_writes_outputs(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "along s2 = s1 (straight)" in out and "collides" in out
     assert "along s2 = s1² (the paper's): minimum distance" in out and "certified clear" in out
-    assert (out_dir / "scenario.yaml").read_text() == demo_scenario_path().read_text()
+    # the folder's scenario is the demo's, with the coordination it planned (the planner's)
+    shipped = demo_scenario_path().read_text().splitlines()
+    written = (out_dir / "scenario.yaml").read_text().splitlines()
+    changed = [(a, b) for a, b in zip(shipped, written, strict=True) if a != b]
+    assert len(changed) == 1 and changed[0][1].startswith("  curve: auto ")
     png = (out_dir / "workspace.png").read_bytes()
     assert png.startswith(b"\x89PNG") and len(png) > 10_000
     for name in ("cspace.png", "dr_space.png", "boundary.png", "map.npz"):
@@ -43,6 +47,10 @@ def test_demo_writes_outputs(tmp_path, capsys):
         scenario.coordination, curve=None))
     summary = json.loads((out_dir / "summary.json").read_text())
     assert summary["duration_s"] == cs.plan_scenario(auto).duration
+    # and planning the folder's own scenario.yaml gives that motion again
+    again = cs.load_scenario(out_dir / "scenario.yaml")
+    assert again.coordination.curve is None
+    assert cs.plan_scenario(again).duration == summary["duration_s"]
 
 
 @pytest.mark.parametrize(

@@ -119,6 +119,24 @@ def _plan_part(scenario, folder: Path, text: str, budget: Budget,
                           gif=gif, budget=budget)
 
 
+#: The demo file's coordination line, and what the demo's folder says instead: the plan in it
+#: is the planner's (``coordination: auto``), the paper's curve is timed beside it.
+DEMO_CURVE_LINE = '  curve: "s1**2"              # s2 as a function of s1'
+PLANNED_CURVE_LINE = ("  curve: auto                 # the planner's choice (the demo times "
+                      "the paper's s2 = s1**2 beside it)")
+
+
+def _planned_text(text: str) -> str:
+    """The demo scenario's text with the coordination the demo plans: ``curve: auto``.
+
+    So that the folder's ``scenario.yaml`` describes its ``trajectory.csv``: planning it
+    again (``coordspace plan DIR/scenario.yaml``) gives the same motion.
+    """
+    if text.count(DEMO_CURVE_LINE) != 1:
+        raise RuntimeError(f"the demo scenario has no line {DEMO_CURVE_LINE!r}")  # our bug
+    return text.replace(DEMO_CURVE_LINE, PLANNED_CURVE_LINE)
+
+
 def run_demo(out: str | Path, *, budget: Budget = DEFAULT_BUDGET,
              progress: Callable[[float, str], None] | None = None,
              say: Callable[[str], None] = print) -> ReportOutcome:
@@ -138,7 +156,7 @@ def run_demo(out: str | Path, *, budget: Budget = DEFAULT_BUDGET,
 
     out = Path(out)
     source = demo_scenario_path()
-    text = source.read_text(encoding="utf-8")
+    text = _planned_text(source.read_text(encoding="utf-8"))
     scenario = load_scenario(source)
     say("coordspace demo: two SCARA arms on crossing straight paths "
         "(a reconstruction of Lee & Bien's example)")
