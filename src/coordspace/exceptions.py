@@ -29,6 +29,7 @@ __all__ = [
     "RegionGridError",
     "ResourceLimitError",
     "ScenarioError",
+    "SceneError",
     "SimulationError",
     "SingularityError",
     "UnreachableError",
@@ -530,3 +531,20 @@ class WriterUnavailableError(CoordspaceError, RuntimeError):
         self.path = str(path)
         super().__init__(f"{self.path}: writing {Path(path).suffix} needs {writer}, which is not "
                          f"installed: install {writer} or save as .gif (Pillow)")
+
+
+class SceneError(CoordspaceError):
+    """No scene of the kind was found within the attempts (:mod:`coordspace.scenes`).
+
+    Attributes:
+        kind: The kind asked for.
+        seed: The seed.
+        attempts: Draws tried.
+        reasons: How many draws each reason rejected, e.g. ``{"components": 12}``.
+    """
+
+    def __init__(self, kind: str, seed: int, attempts: int, reasons: dict[str, int]):
+        self.kind, self.seed, self.attempts, self.reasons = kind, seed, attempts, dict(reasons)
+        why = ", ".join(f"{k} {v}" for k, v in sorted(reasons.items()))
+        super().__init__(f"no {kind!r} scene from seed {seed} in {attempts} draws "
+                         f"(rejected: {why})")

@@ -49,7 +49,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from coordspace.cspace import CoordinationSpace, map_coordination_space
-from coordspace.exceptions import CoordspaceError, ModelError
+from coordspace.exceptions import CoordspaceError, ModelError, SceneError
 from coordspace.geometry.pairs import capsule_distance_pairs
 from coordspace.paths.cartesian import CartesianPath
 from coordspace.robots.arm import Link, PlanarArm
@@ -80,23 +80,6 @@ DIAGONAL_SAMPLES = 2001
 
 _MULTI_FAMILIES = ("s", "zigzag", "arc")
 _ENDS = np.array([0.0, 1.0])
-
-
-class SceneError(CoordspaceError):
-    """No scene of the kind was found within the attempts.
-
-    Attributes:
-        kind: The kind asked for.
-        seed: The seed.
-        attempts: Draws tried.
-        reasons: How many draws each reason rejected, e.g. ``{"components": 12}``.
-    """
-
-    def __init__(self, kind: str, seed: int, attempts: int, reasons: dict[str, int]):
-        self.kind, self.seed, self.attempts, self.reasons = kind, seed, attempts, dict(reasons)
-        why = ", ".join(f"{k} {v}" for k, v in sorted(reasons.items()))
-        super().__init__(f"no {kind!r} scene from seed {seed} in {attempts} draws "
-                         f"(rejected: {why})")
 
 
 @dataclass(frozen=True)
