@@ -27,8 +27,11 @@ SRC = Path(exceptions.__file__).parent
 
 # Exception classes that may live outside exceptions.py, and why.
 ALLOWED = {
-    # control flow inside one function (the step arrays are full: grow them), never escapes
-    ("timing/integration.py", "_Full"),
+    # control flow of one phase's integration (the step arrays are full: grow them and
+    # integrate the phase again), caught by integration._solve_phase, never escapes
+    ("timing/integration_phase.py", "StepArraysFull"),
+    # control flow of one scene draw (a rejected draw is drawn again), never escapes
+    ("scenes.py", "_Reject"),
     # the CLI's signal handler raises it (a BaseException, so that no handler swallows it)
     ("cli.py", "_Terminated"),
 }

@@ -33,7 +33,7 @@ FORBIDDEN = {
     "io": {"timing", "cspace"} | ABOVE_CORE,
     "cspace": {"timing"} | ABOVE_CORE,
     "timing": {"cspace"} | ABOVE_CORE,
-    "scenes": {"timing"} | ABOVE_CORE,
+    "scenes": ABOVE_CORE,
     "planning": ABOVE_CORE - {"planning"},
     "verify": {"timing", "planning", "viz", "workflow", "text", "cli", "study"},
     "viz": {"planning", "verify", "workflow", "text", "cli", "study"},

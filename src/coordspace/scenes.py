@@ -32,8 +32,9 @@ A draw is rejected and redrawn (at most :data:`MAX_ATTEMPTS` times, then
 :class:`SceneError`) when a path comes within 2% of an arm's reach of the edges of its
 workspace, is unreachable, passes near a singularity or leaves the joint limits, when the
 start or goal poses collide, when no monotone collision-free curve is certified, when the
-component count does not fit the kind, or when the count differs on a map twice as fine
-(the tag must not hang on the resolution). Components are those of
+component count does not fit the kind, when the solo optima started together are clear
+(nothing to coordinate), or when the count differs on a map twice as fine (the tag must
+not hang on the resolution). Components are those of
 :func:`coordspace.cspace.map_coordination_space` at :data:`TAG_RESOLUTION`: the
 8-connected components of the cells not certified free.
 
@@ -49,11 +50,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from coordspace.cspace import CoordinationSpace, map_coordination_space
+from coordspace.curves import SoloCurve
 from coordspace.exceptions import CoordspaceError, ModelError, SceneError
 from coordspace.geometry.pairs import capsule_distance_pairs
 from coordspace.paths.cartesian import CartesianPath
 from coordspace.robots.arm import Link, PlanarArm
 from coordspace.scenario import RobotTask, Scenario
+from coordspace.timing import time_scale
 
 __all__ = [
     "KINDS",
@@ -64,6 +67,7 @@ __all__ = [
     "diagonal_collides",
     "random_scene",
     "scenes",
+    "solo_optima_collide",
 ]
 
 #: The kinds of scene: one collision component, or several.
@@ -151,7 +155,8 @@ def _single_paths(x: np.ndarray, rng: np.random.Generator):
 def _multi_paths(x: np.ndarray, base2: np.ndarray, rng: np.random.Generator):
     """Robot 1's curved path about an axis through ``x`` and robot 2's line along it.
 
-    The axis runs across the line of the bases; robot 2 runs along it the other way.
+    The axis runs across the line of the bases; robot 2 runs along it, robot 1's way (the
+    components near the diagonal) or the other way (off it), at random.
     Robot 1's path swings to robot 2's side of the axis (lateral offset > 0) and back to its
     own: each swing to robot 2's side makes one collision component, the stretches on robot
     1's side leave free strips (robot 1 waits there while robot 2 passes).
@@ -185,7 +190,10 @@ def _multi_paths(x: np.ndarray, base2: np.ndarray, rng: np.random.Generator):
     along = np.array([u[0] * tilt[0] - u[1] * tilt[1], u[0] * tilt[1] + u[1] * tilt[0]])
     centre = x + rng.uniform(-0.02, 0.02) * n
     half = rng.uniform(0.45, 0.6) * length
-    p2 = CartesianPath.from_waypoints([centre + half * along, centre - half * along])
+    ends = [centre - half * along, centre + half * along]
+    if rng.random() < 0.5:  # robot 2 the other way: the components off the diagonal
+        ends.reverse()
+    p2 = CartesianPath.from_waypoints(ends)
     return family, p1, p2
 
 
@@ -232,6 +240,21 @@ def diagonal_collides(scenario: Scenario, samples: int = DIAGONAL_SAMPLES) -> bo
     return bool(np.min(space.distance(s, s).distance) <= space.safety_margin)
 
 
+def solo_optima_collide(scenario: Scenario, samples: int = DIAGONAL_SAMPLES) -> bool:
+    """Whether both robots on their solo time-optimal motions, started together, collide.
+
+    Sampled at ``samples`` instants over the longer motion (a sample at or below the
+    margin is a collision). Scenes where they do not need no coordination at all (the
+    answer is T_lb = max(T1*, T2*)), so every scene is drawn until they do.
+    """
+    trajectories = [time_scale(scenario, SoloCurve(r)) for r in (0, 1)]
+    t = np.linspace(0.0, max(tr.duration for tr in trajectories), samples)
+    s = [tr.at_time(np.minimum(t, tr.duration)).robots[r].s
+         for r, tr in enumerate(trajectories)]
+    space = CoordinationSpace(scenario)
+    return bool(space.distance(s[0], s[1]).distance.min() <= space.safety_margin)
+
+
 def _prefilter(sc: Scenario) -> None:
     """Cheap checks before the joint paths (both checked exactly later).
 
@@ -268,6 +291,8 @@ def _tag(sc: Scenario, kind: str, resolution: int) -> int:
         raise _Reject("components")
     if kind == "single" and not diagonal_collides(sc):
         raise _Reject("diagonal")
+    if not solo_optima_collide(sc):
+        raise _Reject("compatible")
     if len(map_coordination_space(sc, resolution=2 * resolution).components) != count:
         raise _Reject("resolution")
     return count
