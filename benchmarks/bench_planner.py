@@ -1,158 +1,312 @@
-"""Planner benchmark: the planner against every baseline on seeded random two-SCARA scenarios.
+"""Planner benchmark: the planner against the exact optimum of each passing order (issue 12 part 6).
 
-A seeded generator builds crossing straight paths of two SCARA arms with varied geometry,
-torque and speed limits: some where the solo optima are already compatible, most needing
-coordination, a few deadlocked. Prints one row per scenario (makespans relative to T_lb) and
-a summary: median and worst ratio to T_lb and to the best baseline, planning time, and the
-targets (planner ≤ every baseline, ≤ 1.01 T_lb where compatible, median time ≤ 1 s).
+Scenes come from :mod:`coordspace.scenes`: seeded two-SCARA scenes with one collision
+component ("single", straight paths crossing once) and with several ("multi", S curves,
+zig-zags of 3–5 waypoints and wide arcs crossing the other path twice or more). The scene of
+kind k and seed s is ``random_scene(s, k)``, i.e. the scenes of ``scenes(count, k, seed)``,
+drawn one seed at a time so that a seed that yields no scene is a failure, not a crash.
 
-Run: python benchmarks/bench_planner.py [--count 50] [--seed 2026]
+For each scene ``coordspace.planning.plan`` runs once (after one untimed warm-up plan that
+compiles the kernels) and the benchmark records:
+
+- the planner's makespan [s] (``PlanResult.best``) and which candidate won (its note);
+- the best pure-order makespan [s]: the least-delay motion of the faster pure passing order
+  (``PlanResult.orders``; an order shown impossible or left uncertified does not count), and
+  the smaller of the orders' lower bounds (the exact optimum of the faster order, to the
+  bracket of Δ*, ``docs/optimality.md``);
+- ``PlanResult.optimum_bound`` [s], the best proven lower bound of every coordination: the
+  smaller of the two orders' lower bounds for one component, T_lb = max(T1*, T2*) otherwise;
+- the best mixed-order (waits at rest points) makespan and its lower bound, once
+  ``PlanResult`` carries them (:func:`_mixed_figures`);
+- the planning time [s] (``PlanResult.planning_time``), and whether the planned trajectory
+  passes the continuous-time audit.
+
+It prints one row per scene (ratios as planner / reference − 1, relative), per group the median
+and worst of each ratio, the median and largest planning time and the failures (an exception
+is printed as its class and message and counted; the benchmark goes on), then the targets of
+issue 12 part 6, each PASS, FAIL or n/a:
+
+- single: (planner − least order lower bound) / least order lower bound ≤ 1e-4 on every scene;
+- multi: never slower than the best pure order (a start delay is a wait at a rest point);
+  never slower than the best waits-at-rest-points motion; within 1 % of the lower bound
+  (``optimum_bound``); strictly faster than every pure order wherever a mixed order is
+  faster (the mixed-order targets are n/a until ``PlanResult`` has the mixed figures);
+- median planning time ≤ 1 s per group (the target is for two cores; the cores this process
+  may use are printed).
+
+Run: python benchmarks/bench_planner.py [--single 50] [--multi 30] [--seed 2026] [--quick]
+(``--quick``: 5 single and 3 multi scenes, a smoke run, ~10 s; the defaults took ~70 s on two
+cores with warm numba caches, ~2.5 minutes on a cold one).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import statistics
 import sys
 import time
+from typing import NamedTuple
 
-import numpy as np
-
-from coordspace import CartesianPath, Link, PlanarArm, RobotTask, Scenario
-from coordspace.cspace import CoordinationSpace, map_coordination_space
-from coordspace.exceptions import CoordspaceError, EndpointCollisionError, NoCoordinationError
 from coordspace.planning import plan
+from coordspace.planning.delay import LeastDelay
+from coordspace.scenes import random_scene
+
+#: Single component: planner within this of the faster order's exact optimum (relative).
+SINGLE_TOLERANCE = 1e-4
+#: Multi component: planner within this of the lower bound (relative).
+BOUND_TOLERANCE = 0.01
+#: Median planning time target [s].
+TIME_TARGET = 1.0
+#: Relative slack of "never slower than" and "strictly faster than" (timing round-off).
+SAME = 1e-6
+#: Scenes of ``--quick``: (single, multi).
+QUICK = (5, 3)
 
 
-def _arm(name, base, angle, elbow, rng, torque_scale):
-    l1, l2 = rng.uniform(0.4, 0.55), rng.uniform(0.3, 0.45)
-    return PlanarArm(
-        links=(Link(l1, rng.uniform(3, 6), radius=0.03),
-               Link(l2, rng.uniform(1.5, 3), radius=0.025)),
-        torque_limits=(25.0 * torque_scale, 7.0 * torque_scale), base=base, base_angle=angle,
-        elbow=elbow, joint_velocity_limits=(6.0, 8.0), name=name)
+class MixedFigures(NamedTuple):
+    """The best mixed-order motion of a scene (waits at rest points).
+
+    Attributes:
+        makespan: Its makespan [s].
+        lower_bound: The lower bound of the mixed orders from the method's relaxation [s].
+    """
+
+    makespan: float
+    lower_bound: float
 
 
-def _scenario(rng, kind: str):
-    """One random scenario of the given kind ("crossing", "apart", "swap")."""
-    while True:
-        try:
-            scale = rng.uniform(0.6, 1.6)
-            if kind == "swap":  # end effectors swap places along one line: deadlock
-                y = rng.uniform(0.45, 0.55)
-                a = _arm("left", (0.0, 0.0), 0.0, "positive", rng, scale)
-                b = _arm("right", (0.0, 1.0), -np.pi / 2, "negative", rng, scale)
-                p1 = [(-0.3, y), (0.3, y)]
-                p2 = [(0.3, y), (-0.3, y)]
-            else:
-                x = rng.uniform(0.4, 0.7) * np.array([np.cos(t := rng.uniform(-1, 1)), np.sin(t)])
-                ph = rng.uniform(0, 2 * np.pi)
-                far = 1.3 if kind == "apart" else 0.0
-                base2 = x + (rng.uniform(0.4, 0.8) + far) * np.array([np.cos(ph), np.sin(ph)])
-                if np.linalg.norm(base2) < 0.5:
-                    continue
-                d1, d2 = rng.uniform(0, 2 * np.pi, 2)
-                length1, length2 = rng.uniform(0.35, 0.6, 2)
-                u1 = np.array([np.cos(d1), np.sin(d1)])
-                u2 = np.array([np.cos(d2), np.sin(d2)])
-                c1, c2 = rng.uniform(0.3, 0.7, 2)
-                # robot 2's path crosses robot 1's at x, or lies near its own base (apart)
-                x2 = x if kind == "crossing" else base2 + 0.55 * (x - base2) / np.linalg.norm(
-                    x - base2)
-                p1 = [x - c1 * length1 * u1, x + (1 - c1) * length1 * u1]
-                p2 = [x2 - c2 * length2 * u2, x2 + (1 - c2) * length2 * u2]
-                a = _arm("left", (0.0, 0.0), 0.0, rng.choice(["positive", "negative"]), rng,
-                         scale)
-                b = _arm("right", tuple(base2), float(np.arctan2(-base2[1], -base2[0])),
-                         rng.choice(["positive", "negative"]), rng, scale)
-            speeds = rng.uniform(1.5, 5.0, 2)
-            sc = Scenario((RobotTask(a, CartesianPath.from_waypoints(p1), float(speeds[0])),
-                           RobotTask(b, CartesianPath.from_waypoints(p2), float(speeds[1]))),
-                          safety_margin=float(rng.choice([0.0, 0.005, 0.01])))
-            sc.joint_paths  # noqa: B018 - reachable, clear of singularities and limits
-            CoordinationSpace(sc).check_endpoints()  # start and goal clear of each other
-            if kind == "crossing":  # deadlocks come from the "swap" kind only
-                cmap = map_coordination_space(sc, resolution=80)
-                if not cmap.monotone.exists:
-                    continue
-            return sc
-        except CoordspaceError:
-            continue
+class Record(NamedTuple):
+    """One scene's figures (all times in s; ``nan`` where not computed).
+
+    Attributes:
+        label: The scene's label, e.g. ``"multi-3wp-s2031"``.
+        kind: ``"single"`` or ``"multi"``.
+        components: Collision components of its coordination space (0 where no scene).
+        makespan: The planner's makespan.
+        best_pure: Makespan of the faster certified pure order (inf where none).
+        pure_bound: The smaller lower bound of the certified pure orders (inf where none).
+        optimum_bound: ``PlanResult.optimum_bound``.
+        planning_time: ``PlanResult.planning_time``.
+        winner: The winning candidate's note (``PlanResult.best.note``).
+        audit_passed: Whether the planned trajectory passes the continuous-time audit.
+        mixed: The best mixed-order figures, None while the planner has none.
+        error: ``"Class: message"`` of the exception that stopped the scene, else None.
+    """
+
+    label: str
+    kind: str
+    components: int
+    makespan: float = math.nan
+    best_pure: float = math.nan
+    pure_bound: float = math.nan
+    optimum_bound: float = math.nan
+    planning_time: float = math.nan
+    winner: str = ""
+    audit_passed: bool = False
+    mixed: MixedFigures | None = None
+    error: str | None = None
+
+    @property
+    def vs_pure(self) -> float:
+        """planner / best pure-order makespan − 1 (nan where no pure order is certified)."""
+        return self.makespan / self.best_pure - 1.0 if math.isfinite(self.best_pure) else math.nan
+
+    @property
+    def vs_pure_bound(self) -> float:
+        """(planner − least order lower bound) / least order lower bound (nan where none)."""
+        b = self.pure_bound
+        return (self.makespan - b) / b if math.isfinite(b) else math.nan
+
+    @property
+    def vs_bound(self) -> float:
+        """planner / optimum_bound − 1."""
+        return self.makespan / self.optimum_bound - 1.0
 
 
-def scenarios(count: int, seed: int):
-    """``count`` scenarios: ~10% apart (compatible), ~6% swaps (deadlock), the rest crossing
-    paths that admit a monotone free curve at a coarse resolution."""
-    rng = np.random.default_rng(seed)
-    kinds = ["apart"] * max(3, count // 10) + ["swap"] * max(2, count // 16)
-    kinds += ["crossing"] * (count - len(kinds))
-    return [(k, _scenario(rng, k)) for k in kinds]
+def _mixed_figures(result) -> MixedFigures | None:
+    """The best mixed-order (waits at rest points) makespan and its lower bound [s].
+
+    Returns them once ``PlanResult`` carries them; None while it has no mixed-order figures
+    (the mixed-order planner of issue 12 part 3 is not in it yet).
+    """
+    return None
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--count", type=int, default=50)
-    parser.add_argument("--seed", type=int, default=2026)
-    args = parser.parse_args()
-    plan(scenarios(1, 1)[0][1])  # compile and warm the caches outside the timings
-    rows, times, lb_ratio, base_ratio, compatible = [], [], [], [], []
-    violations, deadlocks, skipped, below_bound, audits_failed = 0, 0, 0, 0, 0
-    print(f"{'#':>3} {'kind':<9}{'T_lb s':>8} {'planner':>8} {'straight':>9} {'delay 1':>8} "
-          f"{'delay 2':>8} {'diagram':>8} {'time s':>7}  (makespans / T_lb)")
-    for i, (kind, sc) in enumerate(scenarios(args.count, args.seed)):
-        t0 = time.perf_counter()
-        try:
-            result = plan(sc)
-        except NoCoordinationError:
-            deadlocks += 1
-            print(f"{i:>3} {kind:<9} deadlock: NoCoordinationError "
-                  f"({time.perf_counter() - t0:.2f} s)")
-            continue
-        except EndpointCollisionError:
-            skipped += 1
-            print(f"{i:>3} {kind:<9} start or goal in collision: skipped")
-            continue
-        elapsed = time.perf_counter() - t0
-        times.append(elapsed)
-        lb = result.lower_bound
-        best = result.best.makespan
-        feasible = [b.makespan for b in result.baselines if b.feasible]
-        if any(best > m + 1e-9 for m in feasible):
-            violations += 1
-        below_bound += best < lb * (1 - 1e-6)
-        audits_failed += not result.best.trajectory.audit().passed
-        lb_ratio.append(best / lb)
-        if feasible:
-            base_ratio.append(best / min(feasible))
-        by = {b.method.split(" (")[0] if not b.method.startswith("delay") else b.method: b
-              for b in result.baselines}
+def _pure_figures(result) -> tuple[float, float]:
+    """(best makespan, least lower bound) [s] of the certified pure orders (inf where none)."""
+    found = [o for o in result.orders if isinstance(o, LeastDelay)]
+    return (min((o.makespan for o in found), default=math.inf),
+            min((o.lower_bound for o in found), default=math.inf))
 
-        def cell(name, by=by, lb=lb):
-            b = by.get(name)
-            return f"{b.makespan / lb:>8.3f}" if b and math.isfinite(b.makespan) else f"{'—':>8}"
 
-        if "starts 0.000 s later" in by["delay (robot 1 first)"].note:
-            compatible.append(best / lb)
-        print(f"{i:>3} {kind:<9}{lb:>8.4f} {best / lb:>8.3f} "
-              f"{cell('straight s2 = s1'):>9} {cell('delay (robot 1 first)')} "
-              f"{cell('delay (robot 2 first)')} {cell('coordination diagram')} {elapsed:>7.2f}")
-        rows.append(result)
+def _error(exc: BaseException) -> str:
+    return f"{type(exc).__name__}: {' '.join(str(exc).split())[:200]}"
+
+
+def _run(kind: str, seed: int) -> Record:
+    """The record of the scene of ``kind`` drawn from ``seed``; failures are recorded."""
+    try:
+        scene = random_scene(seed, kind)
+    except Exception as exc:  # a benchmark reports, never crashes
+        return Record(f"{kind}-?-s{seed}", kind, 0, error=_error(exc))
+    try:
+        result = plan(scene.scenario)
+        best_pure, pure_bound = _pure_figures(result)
+        return Record(scene.label, kind, scene.components, result.best.makespan, best_pure,
+                      pure_bound, result.optimum_bound, result.planning_time, result.best.note,
+                      bool(result.best.trajectory.audit().passed), _mixed_figures(result))
+    except Exception as exc:
+        return Record(scene.label, kind, scene.components, error=_error(exc))
+
+
+def _rel(value: float, width: int = 11) -> str:
+    return f"{value:>+{width}.2e}" if math.isfinite(value) else f"{'—':>{width}}"
+
+
+def _secs(value: float, width: int = 9) -> str:
+    return f"{value:>{width}.4f}" if math.isfinite(value) else f"{'—':>{width}}"
+
+
+HEADER = (f"{'scene':<20}{'comp':>5}{'planner':>9}{'pure':>9}{'mixed':>9}{'vs pure':>9}"
+          f"{'vs lb':>9}{'time':>7}  winner")
+
+
+def _row(r: Record) -> str:
+    if r.error:
+        return f"{r.label:<20}{r.components:>5}  FAILED {r.error}"
+    mixed = r.mixed.makespan if r.mixed else math.nan
+    audit = "" if r.audit_passed else "  [fails its audit]"
+    return (f"{r.label:<20}{r.components:>5}{_secs(r.makespan)}{_secs(r.best_pure)}"
+            f"{_secs(mixed)}{_rel(r.vs_pure)}{_rel(r.vs_bound)}{r.planning_time:>7.3f}  "
+            f"{r.winner}{audit}")
+
+
+def _stats(values: list[float]) -> str:
+    v = [x for x in values if math.isfinite(x)]
+    if not v:
+        return "—"
+    return f"median {statistics.median(v):+.3e}, worst {max(v):+.3e} (n = {len(v)})"
+
+
+def _summary(kind: str, records: list[Record]) -> None:
+    ok = [r for r in records if not r.error]
+    failed = [r for r in records if r.error]
+    print(f"{kind}: {len(ok)} planned, {len(failed)} failed")
+    if ok:
+        times = [r.planning_time for r in ok]
+        print(f"  planner / best pure order − 1:  {_stats([r.vs_pure for r in ok])}")
+        print(f"  planner / optimum_bound − 1:    {_stats([r.vs_bound for r in ok])}")
+        print(f"  (planner − least order bound) / bound: "
+              f"{_stats([r.vs_pure_bound for r in ok])}")
+        if any(r.mixed for r in ok):
+            print(f"  planner / best mixed − 1:       "
+                  f"{_stats([r.makespan / r.mixed.makespan - 1 for r in ok if r.mixed])}")
+        print(f"  planning time: median {statistics.median(times):.3f} s, "
+              f"max {max(times):.3f} s")
+        pure = [r for r in ok if math.isfinite(r.best_pure)]
+        print(f"  no certified pure order: {len(ok) - len(pure)}; faster than the best "
+              f"certified pure order: {sum(r.makespan < r.best_pure * (1 - SAME) for r in pure)}; "
+              f"failing the audit: {sum(not r.audit_passed for r in ok)}")
+    for r in failed:
+        print(f"  failure {r.label}: {r.error}")
+
+
+def _verdict(passed: bool | None, detail: str) -> str:
+    word = "n/a" if passed is None else ("PASS" if passed else "FAIL")
+    return f"{word:<5}{detail}"
+
+
+def _single_targets(records: list[Record]) -> list[str]:
+    ok = [r for r in records if not r.error]
+    gaps = [r.vs_pure_bound for r in ok]
+    bad = [r.label for r, g in zip(ok, gaps, strict=True) if not g <= SINGLE_TOLERANCE]
+    worst = max((g for g in gaps if math.isfinite(g)), default=math.nan)
+    return [_verdict(bool(records) and not bad and len(ok) == len(records),
+                     f"single: within {SINGLE_TOLERANCE:.0e} relative of the order's exact "
+                     f"optimum on every scene (worst {worst:.3g}; "
+                     f"{len(bad) + len(records) - len(ok)} of {len(records)} missed"
+                     + (f": {', '.join(bad[:8])}{' …' if len(bad) > 8 else ''})" if bad
+                        else ")"))]
+
+
+def _multi_targets(records: list[Record]) -> list[str]:
+    ok = [r for r in records if not r.error]
+    complete = bool(records) and len(ok) == len(records)
+    slower = [r.label for r in ok if r.makespan > r.best_pure * (1 + SAME)]
+    far = [r.label for r in ok if not r.vs_bound <= BOUND_TOLERANCE]
+    lines = [
+        _verdict(complete and not slower, f"multi: never slower than the best pure order "
+                 f"({len(slower)} slower{': ' + ', '.join(slower[:8]) if slower else ''})"),
+    ]
+    mixed = [r for r in ok if r.mixed]
+    if len(mixed) < len(ok) or not ok:
+        lines.append(_verdict(None, "multi: never slower than the best waits-at-rest-points "
+                              "motion: n/a (no mixed-order planner)"))
+    else:
+        waits = [r.label for r in ok if r.makespan > r.mixed.makespan * (1 + SAME)]
+        lines.append(_verdict(complete and not waits, f"multi: never slower than the best "
+                              f"waits-at-rest-points motion ({len(waits)} slower)"))
+    worst = max((r.vs_bound for r in ok), default=math.nan)
+    lines.append(_verdict(complete and not far, f"multi: within {BOUND_TOLERANCE:.0%} of the "
+                          f"lower bound (optimum_bound; worst {worst:+.3e}, "
+                          f"{len(far)} beyond)"))
+    if len(mixed) < len(ok) or not ok:
+        lines.append(_verdict(None, "multi: strictly better than every pure order wherever a "
+                              "mixed order is faster: n/a (no mixed-order planner)"))
+    else:
+        where = [r for r in ok if r.mixed.makespan < r.best_pure * (1 - SAME)]
+        missed = [r.label for r in where if not r.makespan < r.best_pure * (1 - SAME)]
+        lines.append(_verdict(complete and not missed, f"multi: strictly better than every "
+                              f"pure order wherever a mixed order is faster ({len(where)} "
+                              f"scenes, {len(missed)} missed)"))
+    return lines
+
+
+def _time_target(kind: str, records: list[Record], cores: int) -> str:
+    times = [r.planning_time for r in records if not r.error]
+    median = statistics.median(times) if times else math.nan
+    return _verdict(median <= TIME_TARGET, f"{kind}: median planning time ≤ {TIME_TARGET:g} s "
+                    f"(two cores; {cores} here): {median:.3f} s")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--single", type=int, default=50, help="single-component scenes")
+    parser.add_argument("--multi", type=int, default=30, help="multi-component scenes")
+    parser.add_argument("--seed", type=int, default=2026, help="seed of each group's first scene")
+    parser.add_argument("--quick", action="store_true",
+                        help=f"smoke run: {QUICK[0]} single and {QUICK[1]} multi scenes")
+    args = parser.parse_args(argv)
+    counts = {"single": args.single, "multi": args.multi}
+    if args.quick:
+        counts = dict(zip(counts, QUICK, strict=True))
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    t0 = time.perf_counter()
+    try:  # compile the kernels and warm the caches outside the timings
+        plan(random_scene(args.seed, "single").scenario)
+    except Exception as exc:
+        print(f"warm-up failed: {_error(exc)}")
+    print(f"warm-up {time.perf_counter() - t0:.1f} s; seed {args.seed}; {cores} cores")
+    print("times in s; vs pure = planner / best pure order − 1, vs lb = planner / "
+          "optimum_bound − 1 (relative)")
+    groups: dict[str, list[Record]] = {}
+    for kind, count in counts.items():
+        print(f"\n{kind} ({count} scenes)\n{HEADER}")
+        groups[kind] = []
+        for i in range(count):
+            groups[kind].append(_run(kind, args.seed + i))
+            print(_row(groups[kind][-1]), flush=True)
     print()
-    print(f"{len(rows)} planned, {deadlocks} deadlocked (NoCoordinationError), {skipped} skipped")
-    print(f"planner / T_lb: median {statistics.median(lb_ratio):.4f}, worst {max(lb_ratio):.4f}")
-    if base_ratio:
-        print(f"planner / best baseline: median {statistics.median(base_ratio):.4f}, "
-              f"worst {max(base_ratio):.4f}")
-    print(f"planning time: median {statistics.median(times):.3f} s, worst {max(times):.3f} s")
-    print(f"planned makespans below T_lb: {below_bound}; planned trajectories failing the "
-          f"continuous-time audit: {audits_failed}")
-    comp = max(compatible) if compatible else float("nan")
-    print(f"targets: planner <= every baseline on every instance: "
-          f"{'ok' if violations == 0 else f'MISSED on {violations}'}; <= 1.01 T_lb where the "
-          f"solo optima are compatible ({len(compatible)} instances): worst {comp:.4f} "
-          f"({'ok' if compatible and comp <= 1.01 else 'MISSED'}); median planning time <= 1 s: "
-          f"{'ok' if statistics.median(times) <= 1.0 else 'MISSED'}")
+    for kind, records in groups.items():
+        _summary(kind, records)
+    print("\ntargets (issue 12 part 6):")
+    lines = _single_targets(groups["single"]) + _multi_targets(groups["multi"])
+    lines += [_time_target(kind, records, cores) for kind, records in groups.items()]
+    for line in lines:
+        print(f"  {line}")
+    print(f"\ntotal {time.perf_counter() - t0:.1f} s")
     return 0
 
 
