@@ -7,6 +7,7 @@ timing, planning, the coordination space, io or drawing.
   optional blends), monotone splines;
 - :class:`SoloCurve`: one robot moves, the other stays;
 - :class:`MotionCurve`: both robots on their solo optima, with start times;
+- :class:`WaitCurve`: both robots on their solo optima, waiting at their rest points;
 - :class:`FunctionCurve`: any function σ ↦ (s1, s2), derivatives by finite differences;
 - :func:`as_curve`: expression text, (K, 2) points or a function as a :class:`Curve`.
 """
@@ -16,6 +17,7 @@ from coordspace.curves.coordination import CoordinationCurve
 from coordspace.curves.expression import Expression, parse_expression
 from coordspace.curves.motion import MotionCurve
 from coordspace.curves.protocol import Curve, CurveSample
+from coordspace.curves.schedule import WaitCurve
 from coordspace.curves.solo import SoloCurve
 
 __all__ = [
@@ -26,6 +28,7 @@ __all__ = [
     "FunctionCurve",
     "MotionCurve",
     "SoloCurve",
+    "WaitCurve",
     "as_curve",
     "parse_expression",
 ]

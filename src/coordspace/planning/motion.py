@@ -14,13 +14,14 @@ from __future__ import annotations
 import numpy as np
 
 from coordspace.curves.motion import MotionCurve
+from coordspace.curves.schedule import WaitCurve
 from coordspace.timing import CoupledSystem, PhaseSolution, Trajectory
 from coordspace.timing.timescale import least_slowdown
 
-__all__ = ["MotionCurve", "exact_trajectory"]
+__all__ = ["MotionCurve", "WaitCurve", "exact_trajectory"]
 
 
-def exact_trajectory(scenario, curve: MotionCurve, knots: int = 400) -> Trajectory:
+def exact_trajectory(scenario, curve: MotionCurve | WaitCurve, knots: int = 400) -> Trajectory:
     """The motion pair itself: ``curve`` followed at the constant rate σ̇ = 1/T.
 
     Each solo motion meets its limits on its own audit's instants; the pair is audited at
@@ -29,6 +30,9 @@ def exact_trajectory(scenario, curve: MotionCurve, knots: int = 400) -> Trajecto
     """
     sigma = np.unique(np.concatenate((np.linspace(0.0, 1.0, knots), curve.breakpoints)))
     x = np.full(len(sigma), 1.0 / curve.makespan**2)
-    sol = PhaseSolution("solo optima" if max(curve.starts) == 0 else "delay", sigma, x,
-                        np.zeros(len(sigma) - 1))
+    if isinstance(curve, WaitCurve):
+        method = "waits at rest points"
+    else:
+        method = "solo optima" if max(curve.starts) == 0 else "delay"
+    sol = PhaseSolution(method, sigma, x, np.zeros(len(sigma) - 1))
     return least_slowdown(Trajectory.from_solution(CoupledSystem(scenario, curve), sol))

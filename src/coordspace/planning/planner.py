@@ -6,9 +6,13 @@ are certified clear they are the answer. Otherwise each homotopy class — "robo
 first", "robot 2 passes first" — is seeded by its delay motion (the leader on its solo
 optimum, the follower on its own, started just late enough), which is re-timed optimally
 along its curve and refined locally with the fast time scaling in the loop (:mod:`.refine`).
-Every candidate is certified collision-free and time-scaled; the delay motions themselves
-and every baseline that yields a trajectory are candidates too, so the fastest certified
-one never loses to a baseline it computed.
+With two or more collision components each may be passed in its own order: every order
+assignment adds its waits-at-rest-points motion (:mod:`.mixed`). Every candidate is
+certified collision-free and time-scaled; the delay motions themselves and every baseline
+that yields a trajectory are candidates too, so the fastest certified one never loses to a
+baseline it computed. The exact least delay of each pure order (:mod:`.delay`) and the
+relaxation bounds of the assignments give :attr:`PlanResult.optimum_bound`
+(``docs/optimality.md``).
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ import logging
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -37,142 +41,17 @@ from coordspace.exceptions import (
 )
 from coordspace.planning.baselines import diagram_path, smooth_monotone
 from coordspace.planning.delay import LeastDelay, least_delay
+from coordspace.planning.mixed import MixedOrders, mixed_orders
 from coordspace.planning.motion import MotionCurve, exact_trajectory
 from coordspace.planning.refine import refine_curve
+from coordspace.planning.result import ComparisonRow, PlanCandidate, PlanResult
 from coordspace.planning.solo import solo_motions
 from coordspace.scenario import Scenario
 from coordspace.timing import CoordinationCurve, Trajectory, time_scale
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["PlanCandidate", "PlanResult", "plan"]
-
-
-@dataclass(frozen=True)
-class PlanCandidate:
-    """One way of coordinating the robots, with its figures.
-
-    Attributes:
-        method: e.g. "planner", "straight s2 = s1", "delay (robot 1 first)".
-        makespan: Time until both robots have arrived [s] (inf when it failed).
-        clearance: Certified lower bound of the clearance along it [m] (nan when failed).
-        planning_time: Time spent computing it [s].
-        curve: Its coordination curve (None for a failure).
-        trajectory: Its time-scaled trajectory pair, where one was computed.
-        note: Why it failed, or how it was obtained.
-    """
-
-    method: str
-    makespan: float
-    clearance: float
-    planning_time: float
-    curve: CoordinationCurve | None = None
-    trajectory: Trajectory | None = field(default=None, repr=False)
-    note: str = ""
-
-    @property
-    def feasible(self) -> bool:
-        """Whether it gives a collision-free motion."""
-        return math.isfinite(self.makespan)
-
-
-@dataclass(frozen=True)
-class ComparisonRow:
-    """One row of the comparison table (``comparison.csv``): a method and how it fares.
-
-    Attributes:
-        method: The planner or baseline's name.
-        makespan_s: Its makespan [s] (inf: no collision-free motion).
-        gap_to_lower_bound: makespan / T_lb − 1 (a fraction).
-        min_clearance_m: Certified minimum clearance along its curve [m].
-        planning_time_s: Wall time it took [s].
-        note: Why it failed, or a remark ("" if none).
-    """
-
-    method: str
-    makespan_s: float
-    gap_to_lower_bound: float
-    min_clearance_m: float
-    planning_time_s: float
-    note: str = ""
-
-    def as_dict(self) -> dict:
-        """The row as a mapping of its field names (the CSV's columns)."""
-        return dict(self.__dict__)
-
-
-@dataclass(frozen=True)
-class PlanResult:
-    """The planner's answer.
-
-    Attributes:
-        best: The chosen (fastest certified) candidate; its trajectory is set.
-        baselines: The baselines, in a fixed order.
-        lower_bound: T_lb = max(T1*, T2*) [s].
-        solo_durations: (T1*, T2*) [s].
-        coordination_map: The mapped coordination space.
-        planning_time: Total wall time [s].
-        orders: Per pure passing order (index: the robot that passes every component
-            first) its least delay (:class:`~coordspace.planning.delay.LeastDelay`), or the
-            :class:`~coordspace.exceptions.DelayError` that shows the order impossible
-            (``certified`` False) or its delay uncertifiable (``docs/optimality.md``).
-    """
-
-    best: PlanCandidate
-    baselines: tuple[PlanCandidate, ...]
-    lower_bound: float
-    solo_durations: tuple[float, float]
-    coordination_map: object = field(repr=False)
-    planning_time: float = 0.0
-    orders: tuple[LeastDelay | DelayError | None, LeastDelay | DelayError | None] = (None, None)
-
-    @property
-    def optimum_bound(self) -> float:
-        """The best proven lower bound of every coordination's makespan [s].
-
-        With one collision component every collision-free coordination passes it in one of
-        the two pure orders, whose optimum is the least delay: the bound is the smaller of
-        the two orders' lower bounds, an order shown impossible counting as infinite.
-        Otherwise (several components, or an order left undecided) T_lb = max(T1*, T2*).
-        """
-        if len(self.coordination_map.components) != 1:
-            return self.lower_bound
-        bounds = []
-        for order in self.orders:
-            if isinstance(order, LeastDelay):
-                bounds.append(order.lower_bound)
-            elif not (isinstance(order, DelayError) and not order.certified):
-                return self.lower_bound  # undecided: no claim beyond T_lb
-        return max(self.lower_bound, min(bounds, default=math.inf))
-
-    @property
-    def gap(self) -> float:
-        """best makespan / T_lb − 1."""
-        return self.best.makespan / self.lower_bound - 1.0
-
-    @property
-    def rows(self) -> tuple[ComparisonRow, ...]:
-        """The comparison table: the planner first, then every baseline."""
-        return tuple(ComparisonRow(c.method, c.makespan, c.makespan / self.lower_bound - 1.0,
-                                   c.clearance, c.planning_time, c.note)
-                     for c in (self.best, *self.baselines))
-
-    def table(self) -> str:
-        """A plain-text comparison table."""
-        lines = [f"{'method':<28}{'makespan s':>12}{'gap to T_lb':>13}{'clearance mm':>14}"
-                 f"{'time s':>9}"]
-        for row in self.rows:
-            ok = math.isfinite(row.makespan_s)
-            lines.append(
-                f"{row.method:<28}"
-                + (f"{row.makespan_s:>12.4f}{row.gap_to_lower_bound * 100:>12.2f}%"
-                   f"{row.min_clearance_m * 1000:>14.2f}" if ok else f"{'—':>12}{'—':>13}"
-                   f"{'—':>14}")
-                + f"{row.planning_time_s:>9.3f}" + (f"  ({row.note})" if row.note else ""))
-        t1, t2 = self.solo_durations
-        lines.append(f"lower bound T_lb = max(T1*, T2*) = {self.lower_bound:.4f} s "
-                     f"(T1* = {t1:.4f} s, T2* = {t2:.4f} s)")
-        return "\n".join(lines)
+__all__ = ["ComparisonRow", "PlanCandidate", "PlanResult", "plan"]
 
 
 def _timed(method, fn) -> PlanCandidate:
@@ -352,6 +231,22 @@ def _planner_candidates(cands: _Candidates, solos, baselines, refine_evaluations
     return out
 
 
+def _mixed_candidates(scenario: Scenario, mixed: MixedOrders) -> list[PlanCandidate]:
+    """Each assignment's waits-at-rest-points motion, followed exactly."""
+    out = []
+    for found in mixed.assignments:
+        orders = "/".join(str(r + 1) for r in found.leaders)
+        name = f"waits at rest points (orders {orders})"
+
+        def candidate(found=found, name=name):
+            exact = exact_trajectory(scenario, found.curve)
+            return PlanCandidate(name, exact.duration, found.clearance.lower_bound, 0.0,
+                                 found.curve, exact, name)
+
+        out.append(_timed(name, candidate))
+    return out
+
+
 def _fastest_audited(tried: list[PlanCandidate]) -> PlanCandidate:
     """The fastest feasible candidate whose trajectory passes the continuous-time audit.
 
@@ -423,10 +318,15 @@ def plan(
     baselines, tried, orders = _baselines(cands, solos, cmap)
     report(0.45, "planner")
     tried += _planner_candidates(cands, solos, baselines, refine_evaluations, report)
+    mixed = None
+    if len(cmap.components) >= 2:  # each component has its own order: mixed orders
+        report(0.8, "mixed orders")
+        mixed = mixed_orders(cmap.space, cmap, solos)
+        tried += _mixed_candidates(scenario, mixed)
     best = _fastest_audited(tried)
     trajectory = _final_trajectory(scenario, best, gridpoints)
     total = time.perf_counter() - t_start
     best = PlanCandidate("planner", trajectory.duration, best.clearance, total, best.curve,
                          trajectory, best.note)
     report(1.0, "done")
-    return PlanResult(best, tuple(baselines), t_lb, fine, cmap, total, orders)
+    return PlanResult(best, tuple(baselines), t_lb, fine, cmap, total, orders, mixed)

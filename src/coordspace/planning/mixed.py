@@ -1,0 +1,402 @@
+r"""Mixed passing orders: waits at rest points, and a lower bound per order assignment.
+
+With several collision components each is passed in its own order, and the motion may be
+mixed (robot 1 first at one component, robot 2 first at another). Fix an **assignment** (a
+leader per component). Write t*_r(s) for robot r's solo arrival time at s and
+W_r(s) = t_r(s) − t*_r(s) for how much later a motion is there; W_r is nondecreasing for
+every feasible motion (pointwise maximality, ``docs/optimality.md``). A point (a, b) of a
+component that robot 1 passes first must be left by robot 1 before robot 2 arrives:
+
+.. math::
+
+    t^*_2(b) + W_2(b^-) \;\ge\; t^*_1(a) + W_1(a^+),
+
+linear in W, with only differences of two unknowns: a longest-path problem (the LP of
+difference constraints), solved exactly by Bellman–Ford; a positive cycle proves the
+assignment infeasible.
+
+- **Lower bound** (a relaxation): W may grow anywhere (a robot pausing at any s, at full
+  speed on either side), the constraints only at the grid points the map proves colliding
+  (sampled distance ≤ the margin). Every motion of the assignment satisfies them, so
+  max_r (T*_r + W_r(1⁻)) bounds its makespan from below. Components are taken as the
+  8-connected clusters of proven points, so that a motion passing between two clusters is
+  covered by some assignment: the least bound over all assignments bounds every motion.
+- **Waits at rest points** (a motion): W may grow only at the robot's rest points (its
+  start and the corners of its path, where the solo motion stops anyway), the constraints
+  at every cell not certified free (each cell's worst corner, so the whole cell is kept
+  clear): the least waits give a motion through certified-free cells, which is then
+  narrowed towards the waits of the proven points (bisection on the certified clearance
+  of the actual motion) and certified along the motion.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from coordspace.cspace import FREE, CurveClearance, clearance_along
+from coordspace.curves.schedule import WaitCurve
+from coordspace.planning.delay import CERTIFIED_BUFFER
+from coordspace.planning.solo import SoloMotion
+
+__all__ = ["MAX_COMPONENTS", "OrderAssignment", "mixed_orders"]
+
+#: More components than this: assignments are not enumerated (2^C of them).
+MAX_COMPONENTS = 8
+#: Time samples of each solo motion for t*_r(s).
+PROFILE_SAMPLES = 20001
+#: Bisection steps between the proven points' waits and the cells' waits.
+NARROWING_STEPS = 12
+
+
+@dataclass(frozen=True)
+class OrderAssignment:
+    """One assignment of a leader to every collision component, and what it allows.
+
+    Attributes:
+        leaders: Per component (largest first, as the map lists them), the robot that
+            passes it first (0 or 1).
+        makespan: The best waits-at-rest-points motion's makespan [s]; inf where the
+            cells admit none.
+        waits: Per robot, its waits [s] at the start and at each rest point; None where
+            there is no motion.
+        curve: The motion; None where there is none.
+        clearance: Its certified clearance; None where there is no motion.
+    """
+
+    leaders: tuple[int, ...]
+    makespan: float
+    waits: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+    curve: WaitCurve | None = None
+    clearance: CurveClearance | None = None
+
+    def describe(self) -> str:
+        """One line: the order at each component and the makespan."""
+        orders = ", ".join(f"C{k + 1}: robot {r + 1} first" for k, r in enumerate(self.leaders))
+        return f"{orders}: waits at rest points {self.makespan:.6f} s"
+
+
+@dataclass(frozen=True)
+class MixedOrders:
+    """The mixed-order analysis of one scene.
+
+    Attributes:
+        assignments: Every assignment of the map's components that admits a waits motion.
+        bounds: The relaxation bound [s] of every assignment of the proven clusters
+            (leaders per cluster ↦ bound) not shown infeasible; empty where there are more
+            than :data:`MAX_COMPONENTS` clusters.
+        clusters: Number of clusters of proven collision points.
+    """
+
+    assignments: tuple[OrderAssignment, ...]
+    bounds: dict
+    clusters: int
+
+    def lower_bound(self, pure: tuple[float, float] = (np.inf, np.inf)) -> float:
+        """A lower bound of every coordination's makespan [s] (nan: none).
+
+        The least bound over the assignments; the two pure ones (every cluster passed first
+        by the same robot) take ``pure[r]`` instead where it is tighter (the exact least
+        delay's bound, inf for an order shown impossible).
+        """
+        if self.clusters > MAX_COMPONENTS:
+            return float("nan")
+        values = []
+        for leaders, bound in self.bounds.items():
+            if self.clusters and len(set(leaders)) == 1:
+                bound = max(bound, pure[leaders[0]])
+            values.append(bound)
+        return float(min(values, default=np.inf))
+
+    @property
+    def best(self) -> OrderAssignment | None:
+        """The assignment with the fastest waits motion, None if there is none."""
+        found = [a for a in self.assignments if a.curve is not None]
+        return min(found, key=lambda a: a.makespan) if found else None
+
+
+class _Profiles:
+    """Each robot's solo arrival time t*_r(s) and its rest points."""
+
+    def __init__(self, solos: tuple[SoloMotion, SoloMotion]):
+        self.solos = solos
+        self.s, self.t, self.rest_s, self.rest_t = [], [], [], []
+        for solo in solos:
+            tr = solo.trajectory
+            t = np.unique(np.concatenate((np.linspace(0.0, tr.duration, PROFILE_SAMPLES),
+                                          tr.t)))
+            s = tr.solution.state_at(t)[0]
+            self.s.append(np.maximum.accumulate(s))
+            self.t.append(t)
+            stops = np.asarray(tr.system.stops, dtype=float)
+            k = np.searchsorted(tr.solution.sigma, stops)
+            self.rest_s.append(tr.solution.sigma[k])
+            self.rest_t.append(tr.t[k])
+        self.optimum = tuple(solo.optimum for solo in solos)
+
+    def arrival(self, robot: int, s: np.ndarray) -> np.ndarray:
+        """t*_r(s) [s], the time the solo motion is at s.
+
+        Interpolated on the dense samples, then three Newton steps on σ(t) − s where the
+        solo is not near rest (to ~1e-12 s there; near a stop, within a sample step).
+        """
+        s = np.asarray(s, dtype=float)
+        ts, ss = self.t[robot], self.s[robot]
+        t = np.interp(s, ss, ts)
+        sol = self.solos[robot].trajectory.solution
+        for _ in range(3):
+            sigma, speed, _, _ = sol.state_at(t)
+            moving = speed > 1e-6 * max(float(np.max(speed)), 1e-300)
+            step = np.where(moving, (sigma - s) / np.where(moving, speed, 1.0), 0.0)
+            t = np.clip(t - step, 0.0, ts[-1])
+        return t
+
+    def rest_index(self, robot: int, s: np.ndarray, inclusive: bool) -> np.ndarray:
+        """Index of the last rest point (0: the start) before s, or at s if ``inclusive``.
+
+        -1 where there is none (s = 0, not inclusive).
+        """
+        points = np.concatenate(([0.0], self.rest_s[robot]))
+        side = "right" if inclusive else "left"
+        return np.searchsorted(points, s, side=side) - 1
+
+
+def _longest_paths(n: int, edges: np.ndarray, weights: np.ndarray,
+                   chains: list[tuple[int, int]]) -> np.ndarray | None:
+    """Least solution x ≥ 0 of x[v] ≥ x[u] + w (node 0 is fixed at 0), None if none.
+
+    Args:
+        n: Number of nodes (0 is the zero node).
+        edges: (E, 2) pairs (u, v).
+        weights: (E,) weights w.
+        chains: Node ranges [first, last) that are nondecreasing chains (x[k] ≥ x[k−1]).
+    """
+    x = np.full(n, -np.inf)
+    x[0] = 0.0
+    for first, _ in chains:
+        x[first] = max(x[first], 0.0)
+    for _ in range(n + 1):
+        old = x.copy()
+        for first, last in chains:
+            x[first:last] = np.maximum.accumulate(np.maximum(x[first:last], 0.0))
+        if len(edges):
+            np.maximum.at(x, edges[:, 1], x[edges[:, 0]] + weights)
+        if x[0] > 0.0:
+            return None  # x[zero] > 0: a positive cycle through the zero node
+        if np.array_equal(old, x):
+            return x
+    return None
+
+
+def _constraints(points: np.ndarray, leader: int, profiles: _Profiles,
+                 index_of) -> tuple[np.ndarray, np.ndarray] | None:
+    """Edges of "leader leaves a before the other arrives at b" for (a, b) points.
+
+    Args:
+        points: (P, 2) the points (s1, s2) that the leader must leave first (for the
+            leader's coordinate, the largest s it must have left; for the other's, the
+            least s it must not have reached).
+        leader: 0 or 1.
+        profiles: The solo arrival times.
+        index_of: (robot, s, leaving) ↦ node indices (0 for "none": at its start).
+
+    Returns:
+        (edges, weights), or None if a point asks the leader to leave s = 1.
+    """
+    other = 1 - leader
+    a, b = points[:, leader], points[:, other]
+    if np.any(a >= 1.0):
+        return None  # the leader never leaves its goal
+    u = index_of(leader, a, True)
+    v = index_of(other, b, False)
+    w = profiles.arrival(leader, a) - profiles.arrival(other, b)
+    return np.stack((u, v), axis=1), w
+
+
+class _Graph:
+    """Node numbering of one system: node 0 is zero, then each robot's chain."""
+
+    def __init__(self, sizes: tuple[int, int]):
+        self.start = (1, 1 + sizes[0])
+        self.n = 1 + sizes[0] + sizes[1]
+        self.chains = [(self.start[0], self.start[0] + sizes[0]),
+                       (self.start[1], self.start[1] + sizes[1])]
+
+    def node(self, robot: int, k: np.ndarray) -> np.ndarray:
+        """Node of chain element k (k = -1: the zero node)."""
+        return np.where(k < 0, 0, self.start[robot] + k)
+
+    def solve(self, systems: list[tuple[np.ndarray, np.ndarray]]) -> np.ndarray | None:
+        edges = np.concatenate([e for e, _ in systems]) if systems else np.empty((0, 2), int)
+        weights = np.concatenate([w for _, w in systems]) if systems else np.empty(0)
+        # the largest weight per edge is the one that binds
+        if len(edges):
+            key = edges[:, 0] * self.n + edges[:, 1]
+            order = np.lexsort((-weights, key))
+            key, edges, weights = key[order], edges[order], weights[order]
+            first = np.concatenate(([True], key[1:] != key[:-1]))
+            edges, weights = edges[first], weights[first]
+        return _longest_paths(self.n, edges.astype(np.int64), weights, self.chains)
+
+
+def _relaxation_bounds(cmap, profiles: _Profiles) -> tuple[dict, int]:
+    """The bound of every feasible assignment of the proven clusters, and their count.
+
+    Returns:
+        {leaders per cluster: bound [s]} (assignments shown infeasible are left out;
+        empty where there are more than :data:`MAX_COMPONENTS` clusters), and the count.
+    """
+    dmap = cmap.distance_map
+    proven = dmap.distance <= dmap.safety_margin
+    labels, count = ndimage.label(proven, structure=np.ones((3, 3), dtype=int))
+    if count > MAX_COMPONENTS:
+        return {}, count
+    grids = (dmap.s1, dmap.s2)
+    graph = _Graph((len(dmap.s1), len(dmap.s2)))
+
+    def index_of(robot, s, leaving):
+        k = np.searchsorted(grids[robot], s)  # grid index of s (a grid value)
+        return graph.node(robot, k if leaving else k - 1)
+
+    clusters = []
+    for label in range(1, count + 1):
+        i, j = np.nonzero(labels == label)
+        clusters.append(np.column_stack((dmap.s1[i], dmap.s2[j])))
+    bounds = {}
+    for leaders in itertools.product((0, 1), repeat=count):
+        systems = [_constraints(pts, lead, profiles, index_of)
+                   for pts, lead in zip(clusters, leaders, strict=True)]
+        if any(s is None for s in systems):
+            continue
+        x = graph.solve(systems)
+        if x is None:
+            continue
+        lag = (x[graph.start[0] + len(dmap.s1) - 2], x[graph.start[1] + len(dmap.s2) - 2])
+        bounds[leaders] = float(max(profiles.optimum[0] + lag[0],
+                                    profiles.optimum[1] + lag[1]))
+    return bounds, count
+
+
+def _rest_waits(points_by_component, leaders, profiles: _Profiles):
+    """Least waits at rest points keeping every component's points in the leaders' order."""
+    sizes = (len(profiles.rest_s[0]) + 1, len(profiles.rest_s[1]) + 1)
+    graph = _Graph(sizes)
+
+    def index_of(robot, s, leaving):
+        return graph.node(robot, profiles.rest_index(robot, s, leaving))
+
+    systems = []
+    for pts, lead in zip(points_by_component, leaders, strict=True):
+        system = _constraints(pts, lead, profiles, index_of)
+        if system is None:
+            return None
+        systems.append(system)
+    x = graph.solve(systems)
+    if x is None:
+        return None
+    out = []
+    for r in (0, 1):
+        cumulative = x[graph.start[r]:graph.start[r] + sizes[r]]
+        out.append(np.diff(np.concatenate(([0.0], cumulative))))
+    return tuple(np.maximum(w, 0.0) for w in out)
+
+
+def _cell_points(cmap) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Per map component (largest first): its cells' corners (a1, b0) and (a0, b1).
+
+    Robot 1 first at a cell [a0, a1] × [b0, b1]: robot 1 must leave a1 before robot 2
+    reaches b0; robot 2 first: robot 2 must leave b1 before robot 1 reaches a0.
+    """
+    dmap, cert = cmap.distance_map, cmap.certificate
+    labels, _ = ndimage.label(cert.status != FREE, structure=np.ones((3, 3), dtype=int))
+    out = []
+    for comp in cmap.components:
+        i, j = np.nonzero(labels == comp.label)
+        out.append((np.column_stack((dmap.s1[i + 1], dmap.s2[j])),
+                    np.column_stack((dmap.s1[i], dmap.s2[j + 1]))))
+    return out
+
+
+def _proven_points(cmap) -> list[np.ndarray]:
+    """Per map component: the grid points of its cells that the map proves colliding."""
+    dmap, cert = cmap.distance_map, cmap.certificate
+    labels, _ = ndimage.label(cert.status != FREE, structure=np.ones((3, 3), dtype=int))
+    proven = dmap.distance <= dmap.safety_margin
+    out = []
+    for comp in cmap.components:
+        cells = labels == comp.label
+        corners = np.zeros(proven.shape, dtype=bool)
+        for a in (0, 1):
+            for b in (0, 1):
+                corners[a:a + cells.shape[0], b:b + cells.shape[1]] |= cells
+        i, j = np.nonzero(corners & proven)
+        out.append(np.column_stack((dmap.s1[i], dmap.s2[j])))
+    return out
+
+
+def _motion(space, profiles: _Profiles, waits, leaders) -> tuple[WaitCurve, CurveClearance]:
+    orders = "/".join(str(r + 1) for r in leaders)
+    curve = WaitCurve(profiles.solos, tuple(profiles.rest_t), tuple(map(tuple, waits)),
+                      f"waits at rest points (orders {orders})")
+    return curve, clearance_along(space, curve, margin=space.safety_margin + CERTIFIED_BUFFER)
+
+
+def _narrowed(space, profiles: _Profiles, cell_waits, proven_waits, leaders):
+    """Waits between the proven points' and the cells', certified clear, and their motion.
+
+    The closest to the proven points' waits that is certified clear by the buffer (the
+    cells' own waits if none is; those certified at the margin itself as a last resort).
+    """
+    threshold = space.safety_margin + CERTIFIED_BUFFER
+    curve, cl = _motion(space, profiles, cell_waits, leaders)
+    if not cl.lower_bound > threshold:
+        plain = clearance_along(space, curve)
+        return (curve, plain, cell_waits) if plain.is_clear(space.safety_margin) else None
+    best = (curve, cl, cell_waits)
+    if proven_waits is None:
+        return best
+    lo, hi = 0.0, 1.0
+    for _ in range(NARROWING_STEPS):
+        mid = 0.5 * (lo + hi)
+        waits = tuple(p + mid * (c - p) for p, c in zip(proven_waits, cell_waits, strict=True))
+        curve, cl = _motion(space, profiles, waits, leaders)
+        if cl.lower_bound > threshold:
+            hi, best = mid, (curve, cl, waits)
+        else:
+            lo = mid
+    return best
+
+
+def mixed_orders(space, cmap, solos: tuple[SoloMotion, SoloMotion]) -> MixedOrders:
+    """Every order assignment's waits-at-rest-points motion, and the relaxation bound.
+
+    Args:
+        space: The coordination space.
+        cmap: Its map (components of the cells not certified free, proven points).
+        solos: Both robots' solo time-optimal motions.
+    """
+    profiles = _Profiles(solos)
+    bounds, clusters = _relaxation_bounds(cmap, profiles)
+    count = len(cmap.components)
+    if count > MAX_COMPONENTS:
+        return MixedOrders((), bounds, clusters)
+    cells, proven = _cell_points(cmap), _proven_points(cmap)
+    found = []
+    for leaders in itertools.product((0, 1), repeat=count):
+        points = [first if lead == 0 else second
+                  for (first, second), lead in zip(cells, leaders, strict=True)]
+        cell_waits = _rest_waits(points, leaders, profiles)
+        if cell_waits is None:
+            continue
+        proven_waits = _rest_waits(proven, leaders, profiles)
+        motion = _narrowed(space, profiles, cell_waits, proven_waits, leaders)
+        if motion is None:
+            continue
+        curve, cl, waits = motion
+        found.append(OrderAssignment(leaders, curve.makespan,
+                                     tuple(tuple(float(w) for w in ws) for ws in waits),
+                                     curve, cl))
+    return MixedOrders(tuple(found), bounds, clusters)
