@@ -23,11 +23,13 @@ def plan_lines(outcome) -> list[str]:
     """Lines describing a planned motion (:class:`~coordspace.workflow.PlanOutcome`)."""
     trajectory, audit = outcome.trajectory, outcome.audit
     saturation, clearance = outcome.saturation, outcome.clearance
+    orders = [] if outcome.planned is None else [f"  {line}"
+                                                  for line in outcome.planned.order_lines()]
     return [
         f"plan along {trajectory.curve.label}: duration {trajectory.duration:.6f} s "
         f"(method {trajectory.method}, {len(trajectory.t)} knots)",
-        f"  clearance along the curve: certified ≥ {clearance.lower_bound * 1000:.2f} mm "
-        f"(smallest sampled {clearance.sampled_minimum * 1000:.2f} mm at s1 = "
+        f"  clearance along the curve: certified ≥ {clearance.lower_bound * 1000:.4g} mm "
+        f"(smallest sampled {clearance.sampled_minimum * 1000:.4g} mm at s1 = "
         f"{clearance.s1:.4f}, s2 = {clearance.s2:.4f})",
         f"  {audit}",
         f"  a torque saturated {saturation.torque_saturated * 100:.1f}% of the time, only a "
@@ -36,4 +38,5 @@ def plan_lines(outcome) -> list[str]:
         + (f"; counted before the uniform slowdown by {saturation.stretch - 1:.2g}, which "
            f"leaves the saturated torques up to {saturation.shortfall:.2g} below their limits"
            if saturation.stretch > 1 else ""),
+        *orders,
     ]

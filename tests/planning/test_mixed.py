@@ -133,3 +133,7 @@ def test_the_planner_takes_the_best_mixed_order(multi):
         assert result.best.makespan >= result.optimum_bound * (1 - 1e-12)
         assert result.best.makespan <= 1.01 * result.optimum_bound
         assert result.best.trajectory.audit().passed
+        if result.best.curve is best_waits.curve or "waits" in result.best.note:
+            # the motion passes each component in the order of its assignment
+            assert result.passing_orders == best_waits.leaders
+        assert "order" in result.order_lines()[0]

@@ -119,3 +119,18 @@ def test_nothing_in_the_order_beats_the_least_delay(demo, delays):
     for cand in (result.best, *result.baselines):
         if cand.feasible:
             assert cand.makespan >= min(bounds) * (1 - 1e-9), cand.name
+
+
+def test_the_plan_names_its_order_bound_and_gap(demo, delays):
+    _, found = delays
+    result = plan(demo)
+    rows = {row.method: row for row in result.rows}
+    assert rows["planner"].lower_bound_s == result.optimum_bound
+    assert rows["delay (robot 1 first)"].lower_bound_s == found[0].lower_bound
+    assert rows["delay (robot 2 first)"].lower_bound_s == float("inf")  # shown impossible
+    assert np.isnan(rows["coordination diagram"].lower_bound_s)
+    order, bound, gap = result.order_lines()
+    assert result.passing_orders == (0,)
+    assert order.startswith("winning pure order: robot 1 first at C1")
+    assert f"{result.optimum_bound:.6f} s" in bound and "exact least delay" in bound
+    assert f"{(result.best.makespan / result.optimum_bound - 1) * 100:.4f}%" in gap

@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from coordspace.exceptions import DelayError
 from coordspace.planning.delay import LeastDelay
 from coordspace.planning.mixed import MixedOrders
@@ -52,6 +54,10 @@ class ComparisonRow:
         min_clearance_m: Certified minimum clearance along its curve [m].
         planning_time_s: Wall time it took [s].
         note: Why it failed, or a remark ("" if none).
+        lower_bound_s: A lower bound of the makespan in its class [s]: for the planner, of
+            every coordination (:attr:`PlanResult.optimum_bound`); for a delay, of every
+            motion of its pure order (inf: the order is impossible); nan where none is
+            known.
     """
 
     method: str
@@ -60,6 +66,7 @@ class ComparisonRow:
     min_clearance_m: float
     planning_time_s: float
     note: str = ""
+    lower_bound_s: float = math.nan
 
     def as_dict(self) -> dict:
         """The row as a mapping of its field names (the CSV's columns)."""
@@ -129,8 +136,59 @@ class PlanResult:
     def rows(self) -> tuple[ComparisonRow, ...]:
         """The comparison table: the planner first, then every baseline."""
         return tuple(ComparisonRow(c.method, c.makespan, c.makespan / self.lower_bound - 1.0,
-                                   c.clearance, c.planning_time, c.note)
+                                   c.clearance, c.planning_time, c.note, self._class_bound(c))
                      for c in (self.best, *self.baselines))
+
+    def _class_bound(self, cand: PlanCandidate) -> float:
+        if cand is self.best:
+            return self.optimum_bound
+        for leader, order in enumerate(self.orders):
+            if cand.method == f"delay (robot {leader + 1} first)":
+                if isinstance(order, LeastDelay):
+                    return order.lower_bound
+                if isinstance(order, DelayError) and not order.certified:
+                    return math.inf
+        return math.nan
+
+    @property
+    def passing_orders(self) -> tuple[int, ...]:
+        """Per collision component (largest first), the robot the best motion lets pass first.
+
+        Read at each component's deepest point (a, b): the curve passes below it (robot 1
+        is there first) when its s2 at s1 = a is below b.
+        """
+        sigma = np.linspace(0.0, 1.0, 20001)
+        s1, s2 = (np.asarray(v, dtype=float) for v in self.best.curve(sigma))
+        out = []
+        for comp in self.coordination_map.components:
+            point = comp.deepest
+            a = point.s1 if point is not None else float(np.mean(comp.s1_range))
+            b = point.s2 if point is not None else float(np.mean(comp.s2_range))
+            below = float(np.max(s2[s1 <= a], initial=0.0)) < b
+            out.append(0 if below else 1)
+        return tuple(out)
+
+    def order_lines(self) -> list[str]:
+        """Three lines: the winning order, its lower bound (and what proves it), the gap."""
+        orders = self.passing_orders
+        if not orders:
+            order = "no collision component: nothing to pass"
+        else:
+            order = ", ".join(f"robot {r + 1} first at C{k + 1}" for k, r in enumerate(orders))
+            kind = "pure" if len(set(orders)) == 1 else "mixed"
+            order = f"{kind} order: {order} ({self.best.note or self.best.method})"
+        bound = self.optimum_bound
+        if bound > self.lower_bound:
+            why = ("the exact least delay of each pure order, one component"
+                   if self.mixed is None else
+                   f"the relaxation over the order assignments of {self.mixed.clusters} "
+                   "clusters of proven collisions")
+        else:
+            why = "T_lb = max(T1*, T2*)"
+        return [f"winning {order}",
+                f"lower bound of every coordination: {bound:.6f} s ({why})",
+                f"gap: makespan {self.best.makespan:.6f} s is "
+                f"{(self.best.makespan / bound - 1) * 100:.4f}% above the lower bound"]
 
     def table(self) -> str:
         """A plain-text comparison table."""
@@ -147,4 +205,9 @@ class PlanResult:
         t1, t2 = self.solo_durations
         lines.append(f"lower bound T_lb = max(T1*, T2*) = {self.lower_bound:.4f} s "
                      f"(T1* = {t1:.4f} s, T2* = {t2:.4f} s)")
+        for leader, order in enumerate(self.orders):
+            if isinstance(order, LeastDelay):
+                lines.append(order.describe())
+            elif isinstance(order, DelayError):
+                lines.append(f"robot {leader + 1} first: {order}")
         return "\n".join(lines)

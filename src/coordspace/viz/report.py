@@ -121,6 +121,11 @@ def _overview(scenario: Scenario, plan, trajectory, verification, comparison) ->
         items.append(("lower bound T_lb", f"{lower_bound:.4f} s"))
     if trajectory is not None and lower_bound:
         items.append(("gap to T_lb", f"{(trajectory.duration / lower_bound - 1) * 100:.2f} %"))
+    order_lines = getattr(plan, "order_lines", None)
+    if order_lines is not None:  # the planner's: winning order, its bound, the gap
+        for key, line in zip(("passing order", "optimality bound", "optimality gap"),
+                             order_lines(), strict=True):
+            items.append((key, line))
     if comparison:
         items.append(("methods compared", str(len(comparison))))
     if verification is not None and not hasattr(verification, "lines"):
