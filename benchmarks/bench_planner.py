@@ -42,6 +42,7 @@ cores with warm numba caches, ~2.5 minutes on a cold one).
 from __future__ import annotations
 
 import argparse
+import logging
 import math
 import os
 import statistics
@@ -92,6 +93,7 @@ class Record(NamedTuple):
         winner: The winning candidate's note (``PlanResult.best.note``).
         audit_passed: Whether the planned trajectory passes the continuous-time audit.
         mixed: The best mixed-order figures, None while the planner has none.
+        warnings: The messages coordspace logged at WARNING or above while planning it.
         error: ``"Class: message"`` of the exception that stopped the scene, else None.
     """
 
@@ -106,6 +108,7 @@ class Record(NamedTuple):
     winner: str = ""
     audit_passed: bool = False
     mixed: MixedFigures | None = None
+    warnings: tuple[str, ...] = ()
     error: str | None = None
 
     @property
@@ -134,6 +137,33 @@ def _mixed_figures(result) -> MixedFigures | None:
     return None
 
 
+class _Collector(logging.Handler):
+    """Keeps coordspace's log warnings (printed with the summary, not across the table)."""
+
+    def __init__(self):
+        super().__init__(logging.WARNING)
+        self.messages: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.messages.append(" ".join(record.getMessage().split()))
+
+    def take(self) -> tuple[str, ...]:
+        out, self.messages = tuple(self.messages), []
+        return out
+
+
+_LOG = _Collector()
+
+
+def _winner(result) -> str:
+    """The winning candidate's note, or the name of the baseline along the same curve."""
+    best = result.best
+    if best.note:
+        return best.note
+    same = [b.method for b in result.baselines if b.curve is not None and b.curve is best.curve]
+    return same[0] if same else "(no note)"
+
+
 def _pure_figures(result) -> tuple[float, float]:
     """(best makespan, least lower bound) [s] of the certified pure orders (inf where none)."""
     found = [o for o in result.orders if isinstance(o, LeastDelay)]
@@ -147,6 +177,7 @@ def _error(exc: BaseException) -> str:
 
 def _run(kind: str, seed: int) -> Record:
     """The record of the scene of ``kind`` drawn from ``seed``; failures are recorded."""
+    _LOG.take()  # drop what the scene's draw logged
     try:
         scene = random_scene(seed, kind)
     except Exception as exc:  # a benchmark reports, never crashes
@@ -155,10 +186,12 @@ def _run(kind: str, seed: int) -> Record:
         result = plan(scene.scenario)
         best_pure, pure_bound = _pure_figures(result)
         return Record(scene.label, kind, scene.components, result.best.makespan, best_pure,
-                      pure_bound, result.optimum_bound, result.planning_time, result.best.note,
-                      bool(result.best.trajectory.audit().passed), _mixed_figures(result))
+                      pure_bound, result.optimum_bound, result.planning_time, _winner(result),
+                      bool(result.best.trajectory.audit().passed), _mixed_figures(result),
+                      _LOG.take())
     except Exception as exc:
-        return Record(scene.label, kind, scene.components, error=_error(exc))
+        return Record(scene.label, kind, scene.components, warnings=_LOG.take(),
+                      error=_error(exc))
 
 
 def _rel(value: float, width: int = 11) -> str:
@@ -178,6 +211,7 @@ def _row(r: Record) -> str:
         return f"{r.label:<20}{r.components:>5}  FAILED {r.error}"
     mixed = r.mixed.makespan if r.mixed else math.nan
     audit = "" if r.audit_passed else "  [fails its audit]"
+    audit += f"  [{len(r.warnings)} warning(s)]" if r.warnings else ""
     return (f"{r.label:<20}{r.components:>5}{_secs(r.makespan)}{_secs(r.best_pure)}"
             f"{_secs(mixed)}{_rel(r.vs_pure)}{_rel(r.vs_bound)}{r.planning_time:>7.3f}  "
             f"{r.winner}{audit}")
@@ -211,6 +245,10 @@ def _summary(kind: str, records: list[Record]) -> None:
               f"failing the audit: {sum(not r.audit_passed for r in ok)}")
     for r in failed:
         print(f"  failure {r.label}: {r.error}")
+    for r in records:
+        for message in r.warnings:
+            short = message if len(message) <= 240 else f"{message[:100]} … {message[-130:]}"
+            print(f"  warning {r.label}: {short}")
 
 
 def _verdict(passed: bool | None, detail: str) -> str:
@@ -219,11 +257,13 @@ def _verdict(passed: bool | None, detail: str) -> str:
 
 
 def _single_targets(records: list[Record]) -> list[str]:
+    if not records:
+        return [_verdict(None, "single: n/a (no scenes)")]
     ok = [r for r in records if not r.error]
     gaps = [r.vs_pure_bound for r in ok]
     bad = [r.label for r, g in zip(ok, gaps, strict=True) if not g <= SINGLE_TOLERANCE]
     worst = max((g for g in gaps if math.isfinite(g)), default=math.nan)
-    return [_verdict(bool(records) and not bad and len(ok) == len(records),
+    return [_verdict(not bad and len(ok) == len(records),
                      f"single: within {SINGLE_TOLERANCE:.0e} relative of the order's exact "
                      f"optimum on every scene (worst {worst:.3g}; "
                      f"{len(bad) + len(records) - len(ok)} of {len(records)} missed"
@@ -232,6 +272,8 @@ def _single_targets(records: list[Record]) -> list[str]:
 
 
 def _multi_targets(records: list[Record]) -> list[str]:
+    if not records:
+        return [_verdict(None, "multi: n/a (no scenes)")]
     ok = [r for r in records if not r.error]
     complete = bool(records) and len(ok) == len(records)
     slower = [r.label for r in ok if r.makespan > r.best_pure * (1 + SAME)]
@@ -266,7 +308,9 @@ def _multi_targets(records: list[Record]) -> list[str]:
 
 def _time_target(kind: str, records: list[Record], cores: int) -> str:
     times = [r.planning_time for r in records if not r.error]
-    median = statistics.median(times) if times else math.nan
+    if not times:
+        return _verdict(None, f"{kind}: median planning time: n/a (nothing planned)")
+    median = statistics.median(times)
     return _verdict(median <= TIME_TARGET, f"{kind}: median planning time ≤ {TIME_TARGET:g} s "
                     f"(two cores; {cores} here): {median:.3f} s")
 
@@ -279,6 +323,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true",
                         help=f"smoke run: {QUICK[0]} single and {QUICK[1]} multi scenes")
     args = parser.parse_args(argv)
+    root = logging.getLogger("coordspace")
+    root.addHandler(_LOG)
+    root.propagate = False  # the warnings go with the summary
     counts = {"single": args.single, "multi": args.multi}
     if args.quick:
         counts = dict(zip(counts, QUICK, strict=True))
