@@ -15,9 +15,10 @@ compiles the kernels) and the benchmark records:
   the smaller of the orders' lower bounds (the exact optimum of the faster order, to the
   bracket of Δ*, ``docs/optimality.md``);
 - ``PlanResult.optimum_bound`` [s], the best proven lower bound of every coordination: the
-  smaller of the two orders' lower bounds for one component, T_lb = max(T1*, T2*) otherwise;
-- the best mixed-order (waits at rest points) makespan and its lower bound, once
-  ``PlanResult`` carries them (:func:`_mixed_figures`);
+  smaller of the two orders' lower bounds for one component, the relaxation over the order
+  assignments for several;
+- the best mixed-order (waits at rest points) makespan, from ``PlanResult.mixed``
+  (:func:`_mixed_figures`);
 - the planning time [s] (``PlanResult.planning_time``), and whether the planned trajectory
   passes the continuous-time audit.
 
@@ -30,7 +31,7 @@ issue 12 part 6, each PASS, FAIL or n/a:
 - multi: never slower than the best pure order (a start delay is a wait at a rest point);
   never slower than the best waits-at-rest-points motion; within 1 % of the lower bound
   (``optimum_bound``); strictly faster than every pure order wherever a mixed order is
-  faster (the mixed-order targets are n/a until ``PlanResult`` has the mixed figures);
+  faster (from ``PlanResult.mixed``);
 - median planning time ≤ 1 s per group (the target is for two cores; the cores this process
   may use are printed).
 
@@ -129,12 +130,15 @@ class Record(NamedTuple):
 
 
 def _mixed_figures(result) -> MixedFigures | None:
-    """The best mixed-order (waits at rest points) makespan and its lower bound [s].
+    """The best mixed-order (waits at rest points) makespan and the bound of every order [s].
 
-    Returns them once ``PlanResult`` carries them; None while it has no mixed-order figures
-    (the mixed-order planner of issue 12 part 3 is not in it yet).
+    From ``PlanResult.mixed`` (scenes with two or more components); None without it or
+    where no assignment admits a waits motion.
     """
-    return None
+    mixed = result.mixed
+    if mixed is None or mixed.best is None:
+        return None
+    return MixedFigures(mixed.best.makespan, result.optimum_bound)
 
 
 class _Collector(logging.Handler):

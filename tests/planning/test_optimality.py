@@ -6,10 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coordspace.cspace import CoordinationSpace, clearance_along
+from coordspace.cspace import CoordinationSpace, clearance_along, decided_clearance
 from coordspace.exceptions import DelayError
 from coordspace.io import demo_scenario_path, load_scenario
 from coordspace.planning import SoloCurve, least_delay, plan, solo_motions
+from coordspace.planning.delay import CERTIFIED_BUFFER
 from coordspace.planning.motion import MotionCurve
 from coordspace.timing import time_scale
 
@@ -78,9 +79,10 @@ def test_least_delay_is_bracketed_and_certified(demo, solos, delays):
         assert 0.0 <= lo <= hi <= d.delay and hi - lo <= 1e-6
         # the motion keeps the certification buffer: any later check certifies it
         assert d.delay - hi <= 1e-4
-        cl = clearance_along(space, d.curve, tolerance=1e-9)
-        assert cl.lower_bound > space.safety_margin + 1e-5 and d.clearance.lower_bound > 1e-5
-        assert clearance_along(space, d.curve).is_clear(space.safety_margin)
+        cl = clearance_along(space, d.curve, tolerance=1e-10)
+        buffer = space.safety_margin + CERTIFIED_BUFFER
+        assert cl.lower_bound > buffer and d.clearance.lower_bound > buffer
+        assert decided_clearance(space, d.curve).is_clear(space.safety_margin)
         # hi: certified clear along the whole motion, independently of the search
         hi_cl = clearance_along(space, _delayed(solos, d.leader, hi), tolerance=1e-12,
                                 margin=space.safety_margin)

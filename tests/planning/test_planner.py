@@ -41,7 +41,7 @@ def test_planner_beats_every_baseline_and_respects_the_bound(demo_plan):
 def test_planned_curve_is_certified_and_the_trajectory_audited(demo_plan):
     sc = load_scenario(demo_scenario_path())
     space = CoordinationSpace(sc)
-    cl = clearance_along(space, demo_plan.best.curve)
+    cl = clearance_along(space, demo_plan.best.curve, tolerance=1e-10)  # decides it
     assert cl.lower_bound > sc.safety_margin
     assert demo_plan.best.trajectory.audit().passed
     # the exported motion is the same in time: both robots end at rest at their goals

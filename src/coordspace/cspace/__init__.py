@@ -16,6 +16,7 @@ from coordspace.cspace.certify import (
     CurveClearance,
     certify_cells,
     clearance_along,
+    decided_clearance,
 )
 from coordspace.cspace.end_links import (
     RegionGridError,
@@ -70,6 +71,7 @@ __all__ = [
     "clearance_along",
     "collision_components",
     "compare_methods",
+    "decided_clearance",
     "end_link_intersection_region",
     "gl1_model",
     "gl1_region",

@@ -38,6 +38,7 @@ __all__ = [
     "CurveClearance",
     "certify_cells",
     "clearance_along",
+    "decided_clearance",
 ]
 
 FREE, COLLIDING, UNCERTAIN = 0, 1, 2
@@ -344,3 +345,19 @@ def clearance_along(
     i = int(np.argmin(d))
     return CurveClearance(float(min(bound.min(), d.min())), float(d[i]), float(sigma[i]),
                           float(s1[i]), float(s2[i]), int(k1[i]), int(k2[i]), evaluations)
+
+
+def decided_clearance(space: CoordinationSpace, curve: Curve | object,
+                      margin: float | None = None) -> CurveClearance:
+    """:func:`clearance_along` that also decides against the margin where it can.
+
+    The bound of the default tolerance (1e-5 m) first; where it does not clear ``margin``
+    (the space's safety margin by default) but every sample does, the curve is refined
+    again until the certificate decides (tolerance 1e-12 m): a curve that keeps the margin
+    by a few µm is then certified instead of reported as undecided.
+    """
+    d0 = space.safety_margin if margin is None else float(margin)
+    cl = clearance_along(space, curve)
+    if cl.lower_bound > d0 or cl.sampled_minimum <= d0:
+        return cl
+    return clearance_along(space, curve, tolerance=1e-12, margin=d0)

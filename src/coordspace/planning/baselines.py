@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from coordspace.cspace import FREE, CoordinationMap, clearance_along
+from coordspace.cspace import FREE, CoordinationMap, decided_clearance
 from coordspace.cspace.space import CoordinationSpace
 from coordspace.exceptions import CoordspaceError, PlanningError
 from coordspace.timing import CoordinationCurve
@@ -89,7 +89,7 @@ def smooth_monotone(space: CoordinationSpace, points: np.ndarray) -> Coordinatio
             curve = CoordinationCurve.from_spline(pts)
         except CoordspaceError:
             continue
-        if clearance_along(space, curve).is_clear(d0):
+        if decided_clearance(space, curve).is_clear(d0):
             return curve
     pts = points[np.concatenate(([True], np.any(np.diff(points, axis=0) > 0, axis=1)))]
     return CoordinationCurve.from_waypoints(pts)

@@ -40,9 +40,9 @@ DELAY_TOLERANCE = 1e-6
 #: until it decides against the margin.
 CERTIFICATE_TOLERANCE = 1e-10
 #: Clearance the returned motion keeps above the margin [m], so that every later check
-#: certifies it too: :func:`~coordspace.cspace.clearance_along` at its default tolerance
-#: (1e-5 m) and the verifier's certificate between export samples.
-CERTIFIED_BUFFER = 1e-5
+#: certifies it too: :func:`~coordspace.cspace.decided_clearance` and the verifier's
+#: certificate between export samples (it resolves ~0.4 µm at 250 Hz).
+CERTIFIED_BUFFER = 3e-6
 
 
 @dataclass(frozen=True)

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from coordspace.cspace import FREE, CurveClearance, clearance_along
+from coordspace.cspace import FREE, CurveClearance, clearance_along, decided_clearance
 from coordspace.curves.schedule import WaitCurve
 from coordspace.planning.delay import CERTIFIED_BUFFER
 from coordspace.planning.solo import SoloMotion
@@ -353,7 +353,7 @@ def _narrowed(space, profiles: _Profiles, cell_waits, proven_waits, leaders):
     threshold = space.safety_margin + CERTIFIED_BUFFER
     curve, cl = _motion(space, profiles, cell_waits, leaders)
     if not cl.lower_bound > threshold:
-        plain = clearance_along(space, curve)
+        plain = decided_clearance(space, curve)
         return (curve, plain, cell_waits) if plain.is_clear(space.safety_margin) else None
     best = (curve, cl, cell_waits)
     if proven_waits is None:

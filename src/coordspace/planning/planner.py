@@ -27,7 +27,7 @@ import numpy as np
 
 from coordspace.budget import DEFAULT_BUDGET, Budget
 from coordspace.cspace import (
-    clearance_along,
+    decided_clearance,
     largest_map_resolution,
     map_coordination_space,
     require_monotone_path,
@@ -129,7 +129,7 @@ class _Candidates:
             PlanningError: The curve collides or is not certified clear.
         """
         d0 = self.space.safety_margin
-        cl = clearance_along(self.space, curve)
+        cl = decided_clearance(self.space, curve)
         if not cl.is_clear(d0):
             raise PlanningError(
                 method, f"collides: distance {cl.sampled_minimum * 1000:.3g} mm at s1 = "
@@ -211,8 +211,8 @@ def _planner_candidates(cands: _Candidates, solos, baselines, refine_evaluations
     scenario, space = cands.scenario, cands.space
     d0 = space.safety_margin
     together = MotionCurve(solos, (0.0, 0.0), "solo optima together")
-    if clearance_along(space, together).is_clear(d0):
-        cl = clearance_along(space, together)
+    cl = decided_clearance(space, together)
+    if cl.is_clear(d0):
         exact = exact_trajectory(scenario, together)
         return [PlanCandidate("planner", exact.duration, cl.lower_bound, 0.0,
                               together, exact, "solo optima, compatible")]

@@ -16,7 +16,7 @@ interval of length h, with an acceleration bound :math:`A_j` of :math:`|\ddot\va
     d(t) \ge \tfrac12\big(d(t_k) + d(t_{k+1}) - V h\big),
 
 the best bound from the two ends (d falls at most at rate V from either end). Where that
-does not clear d0 but both samples do, the interval is bisected (up to 2¹⁰ parts): the
+does not clear d0 but both samples do, the interval is bisected (up to 2¹⁴ parts): the
 distance is evaluated on the Hermite motion inside it and the same bound applied to each
 part, which halves the loss at every split. ``A_j`` is the
 largest of :math:`|\ddot\varphi_j|` at the interval's two samples, of the mean acceleration
@@ -151,7 +151,7 @@ def certify_clearance(motion: PlannedMotion) -> ClearanceCertificate:
 
 
 def _refined_bound(motion: PlannedMotion, k: int, d_a: float, d_b: float, speed: float,
-                   d0: float, depth: int = 10) -> float:
+                   d0: float, depth: int = 14) -> float:
     """The bound on interval k by bisection, sampling the Hermite motion inside it.
 
     The speed bound of the whole interval holds on every part of it, so each split halves

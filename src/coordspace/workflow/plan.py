@@ -89,14 +89,14 @@ def plan_along(scenario: Scenario, curve, method: str | None = None,
         ResourceLimitError: The plan lasts longer than the budget's ``max_duration_s``.
         AuditError: The motion fails its own audit.
     """
-    from coordspace.cspace import CoordinationSpace, clearance_along
+    from coordspace.cspace import CoordinationSpace, decided_clearance
     from coordspace.timing import time_scale
 
     started = time.perf_counter()
     c = scenario.coordination
     space = CoordinationSpace(scenario)
     space.check_endpoints()
-    clearance = clearance_along(space, curve)
+    clearance = decided_clearance(space, curve)
     if not clearance.is_clear(scenario.safety_margin):
         raise CurveCollisionError(curve.label, clearance.sampled_minimum, clearance.lower_bound,
                                   clearance.s1, clearance.s2,
@@ -125,7 +125,7 @@ def plan_scenario(scenario: Scenario, *, method: str | None = None,
             the planner's).
         progress: The planner's progress callback.
     """
-    from coordspace.cspace import clearance_along
+    from coordspace.cspace import decided_clearance
     from coordspace.planning import plan
     from coordspace.timing import CoordinationCurve
 
@@ -138,5 +138,5 @@ def plan_scenario(scenario: Scenario, *, method: str | None = None,
     planned = plan(scenario, gridpoints=gridpoints or c.gridpoints, progress=progress,
                    budget=budget, **extra)
     best = planned.best
-    clearance = clearance_along(planned.coordination_map.space, best.curve)
+    clearance = decided_clearance(planned.coordination_map.space, best.curve)
     return _checked(scenario, best.trajectory, clearance, planned, budget, started)
