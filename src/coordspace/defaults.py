@@ -13,14 +13,10 @@ __all__ = [
     "GRIDPOINTS",
     "MAP_RESOLUTION",
     "PLANNER_RESOLUTION",
-    "REFINE_GRIDPOINTS",
 ]
 
 GRIDPOINTS = 1000
 """Knots of the σ grid of a time scaling (``coordination.gridpoints`` of a scenario)."""
-
-REFINE_GRIDPOINTS = 150
-"""Knots of the fast, coarse time scalings the planner's curve refinement evaluates."""
 
 MAP_RESOLUTION = 400
 """Grid points per axis of a coordination-space map drawn or saved (``coordspace map``)."""

@@ -3,9 +3,9 @@
 Route: map and certify the coordination space (deadlock → :class:`NoCoordinationError`);
 compute each robot's solo optimum (the lower bound T_lb); if the solo optima started together
 are certified clear they are the answer. Otherwise each homotopy class — "robot 1 passes
-first", "robot 2 passes first" — is seeded by its delay motion (the leader on its solo
-optimum, the follower on its own, started just late enough), which is re-timed optimally
-along its curve and refined locally with the fast time scaling in the loop (:mod:`.refine`).
+first", "robot 2 passes first" — has its delay motion (the leader on its solo optimum, the
+follower on its own, started just late enough: the optimum of that order), also re-timed
+optimally along its curve.
 With two or more collision components each may be passed in its own order: every order
 assignment adds its waits-at-rest-points motion (:mod:`.mixed`). Every candidate is
 certified collision-free and time-scaled; the delay motions themselves and every baseline
@@ -43,7 +43,6 @@ from coordspace.planning.baselines import diagram_path, smooth_monotone
 from coordspace.planning.delay import LeastDelay, least_delay
 from coordspace.planning.mixed import MixedOrders, mixed_orders
 from coordspace.planning.motion import MotionCurve, exact_trajectory
-from coordspace.planning.refine import refine_curve
 from coordspace.planning.result import ComparisonRow, PlanCandidate, PlanResult
 from coordspace.planning.solo import solo_motions
 from coordspace.scenario import Scenario
@@ -201,34 +200,16 @@ def _baselines(cands: _Candidates, solos, cmap) -> tuple[list, list, tuple]:
     return baselines, tried, orders
 
 
-def _planner_candidates(cands: _Candidates, solos, baselines, refine_evaluations: int,
-                        report) -> list[PlanCandidate]:
-    """The planner's own candidates.
-
-    The solo optima together where they are certified clear, else each feasible delay
-    motion of ``baselines`` refined locally.
-    """
+def _together(cands: _Candidates, solos) -> list[PlanCandidate]:
+    """The solo optima started together, where they are certified clear (the optimum)."""
     scenario, space = cands.scenario, cands.space
-    d0 = space.safety_margin
     together = MotionCurve(solos, (0.0, 0.0), "solo optima together")
     cl = decided_clearance(space, together)
-    if cl.is_clear(d0):
-        exact = exact_trajectory(scenario, together)
-        return [PlanCandidate("planner", exact.duration, cl.lower_bound, 0.0,
-                              together, exact, "solo optima, compatible")]
-    out = []
-    for k, seed in enumerate(b for b in baselines if b.method.startswith("delay")
-                             and b.feasible):
-        name = f"{seed.method}, refined"
-        report(0.5 + 0.2 * k, name)
-
-        def refined(seed=seed, name=name):
-            curve, _ = refine_curve(scenario, space, seed.curve,
-                                    evaluations=refine_evaluations)
-            return cands.along("planner", curve, name)
-
-        out.append(_timed(name, refined))
-    return out
+    if not cl.is_clear(space.safety_margin):
+        return []
+    exact = exact_trajectory(scenario, together)
+    return [PlanCandidate("planner", exact.duration, cl.lower_bound, 0.0,
+                          together, exact, "solo optima, compatible")]
 
 
 def _mixed_candidates(scenario: Scenario, mixed: MixedOrders) -> list[PlanCandidate]:
@@ -283,7 +264,6 @@ def plan(
     scenario: Scenario,
     resolution: int = PLANNER_RESOLUTION,
     gridpoints: int = GRIDPOINTS,
-    refine_evaluations: int = 30,
     progress: Callable[[float, str], None] | None = None,
     budget: Budget = DEFAULT_BUDGET,
 ) -> PlanResult:
@@ -293,7 +273,6 @@ def plan(
         scenario: The scenario.
         resolution: Grid points per axis of the coordination-space map.
         gridpoints: Knots of the final time scalings.
-        refine_evaluations: Budget of fast time scalings per refined curve.
         progress: Called with (fraction done, message).
         budget: Limits of the map's memory (a finer map is tried, within it, where the map
             at ``resolution`` cannot decide whether a collision-free curve exists).
@@ -317,7 +296,7 @@ def plan(
     report(0.25, "baselines")
     baselines, tried, orders = _baselines(cands, solos, cmap)
     report(0.45, "planner")
-    tried += _planner_candidates(cands, solos, baselines, refine_evaluations, report)
+    tried += _together(cands, solos)
     mixed = None
     if len(cmap.components) >= 2:  # each component has its own order: mixed orders
         report(0.8, "mixed orders")
