@@ -137,3 +137,10 @@ def test_the_planner_takes_the_best_mixed_order(multi):
             # the motion passes each component in the order of its assignment
             assert result.passing_orders == best_waits.leaders
         assert "order" in result.order_lines()[0]
+        # one comparison row per assignment: its makespan above its own bound, which is
+        # never below the overall one
+        waits = [row for row in result.rows if row.method.startswith("waits (orders")]
+        assert len(waits) == len(result.mixed.assignments) >= 1
+        for row in waits:
+            assert result.optimum_bound * (1 - 1e-12) <= row.lower_bound_s
+            assert row.lower_bound_s <= row.makespan_s * (1 + 1e-12)

@@ -40,6 +40,7 @@ from scipy import ndimage
 from coordspace.cspace import FREE, CurveClearance, clearance_along, decided_clearance
 from coordspace.curves.schedule import WaitCurve
 from coordspace.planning.delay import CERTIFIED_BUFFER
+from coordspace.planning.precedence import ChainGraph, precedence_edges
 from coordspace.planning.solo import SoloMotion
 
 __all__ = ["MAX_COMPONENTS", "OrderAssignment", "mixed_orders"]
@@ -89,11 +90,29 @@ class MixedOrders:
             (leaders per cluster ↦ bound) not shown infeasible; empty where there are more
             than :data:`MAX_COMPONENTS` clusters.
         clusters: Number of clusters of proven collision points.
+        owners: The map component (index in the map's ``components``) of each cluster.
     """
 
     assignments: tuple[OrderAssignment, ...]
     bounds: dict
     clusters: int
+    owners: tuple[int, ...] = ()
+
+    def assignment_bound(self, leaders: tuple[int, ...],
+                         pure: tuple[float, float] = (np.inf, np.inf)) -> float:
+        """Lower bound [s] of the motions passing each map component as ``leaders`` say.
+
+        Those motions pass every cluster of a component in its order: the relaxation bound
+        of that cluster assignment (inf where it is shown infeasible; nan where the
+        clusters were not enumerated), tightened by ``pure`` for a pure one.
+        """
+        if self.clusters > MAX_COMPONENTS or any(k < 0 for k in self.owners):
+            return float("nan")
+        implied = tuple(leaders[k] for k in self.owners)
+        bound = self.bounds.get(implied, np.inf)
+        if len(set(leaders)) == 1:
+            bound = max(bound, pure[leaders[0]])
+        return float(bound)
 
     def lower_bound(self, pure: tuple[float, float] = (np.inf, np.inf)) -> float:
         """A lower bound of every coordination's makespan [s] (nan: none).
@@ -164,98 +183,22 @@ class _Profiles:
         return np.searchsorted(points, s, side=side) - 1
 
 
-def _longest_paths(n: int, edges: np.ndarray, weights: np.ndarray,
-                   chains: list[tuple[int, int]]) -> np.ndarray | None:
-    """Least solution x ≥ 0 of x[v] ≥ x[u] + w (node 0 is fixed at 0), None if none.
-
-    Args:
-        n: Number of nodes (0 is the zero node).
-        edges: (E, 2) pairs (u, v).
-        weights: (E,) weights w.
-        chains: Node ranges [first, last) that are nondecreasing chains (x[k] ≥ x[k−1]).
-    """
-    x = np.full(n, -np.inf)
-    x[0] = 0.0
-    for first, _ in chains:
-        x[first] = max(x[first], 0.0)
-    for _ in range(n + 1):
-        old = x.copy()
-        for first, last in chains:
-            x[first:last] = np.maximum.accumulate(np.maximum(x[first:last], 0.0))
-        if len(edges):
-            np.maximum.at(x, edges[:, 1], x[edges[:, 0]] + weights)
-        if x[0] > 0.0:
-            return None  # x[zero] > 0: a positive cycle through the zero node
-        if np.array_equal(old, x):
-            return x
-    return None
-
-
-def _constraints(points: np.ndarray, leader: int, profiles: _Profiles,
-                 index_of) -> tuple[np.ndarray, np.ndarray] | None:
-    """Edges of "leader leaves a before the other arrives at b" for (a, b) points.
-
-    Args:
-        points: (P, 2) the points (s1, s2) that the leader must leave first (for the
-            leader's coordinate, the largest s it must have left; for the other's, the
-            least s it must not have reached).
-        leader: 0 or 1.
-        profiles: The solo arrival times.
-        index_of: (robot, s, leaving) ↦ node indices (0 for "none": at its start).
-
-    Returns:
-        (edges, weights), or None if a point asks the leader to leave s = 1.
-    """
-    other = 1 - leader
-    a, b = points[:, leader], points[:, other]
-    if np.any(a >= 1.0):
-        return None  # the leader never leaves its goal
-    u = index_of(leader, a, True)
-    v = index_of(other, b, False)
-    w = profiles.arrival(leader, a) - profiles.arrival(other, b)
-    return np.stack((u, v), axis=1), w
-
-
-class _Graph:
-    """Node numbering of one system: node 0 is zero, then each robot's chain."""
-
-    def __init__(self, sizes: tuple[int, int]):
-        self.start = (1, 1 + sizes[0])
-        self.n = 1 + sizes[0] + sizes[1]
-        self.chains = [(self.start[0], self.start[0] + sizes[0]),
-                       (self.start[1], self.start[1] + sizes[1])]
-
-    def node(self, robot: int, k: np.ndarray) -> np.ndarray:
-        """Node of chain element k (k = -1: the zero node)."""
-        return np.where(k < 0, 0, self.start[robot] + k)
-
-    def solve(self, systems: list[tuple[np.ndarray, np.ndarray]]) -> np.ndarray | None:
-        edges = np.concatenate([e for e, _ in systems]) if systems else np.empty((0, 2), int)
-        weights = np.concatenate([w for _, w in systems]) if systems else np.empty(0)
-        # the largest weight per edge is the one that binds
-        if len(edges):
-            key = edges[:, 0] * self.n + edges[:, 1]
-            order = np.lexsort((-weights, key))
-            key, edges, weights = key[order], edges[order], weights[order]
-            first = np.concatenate(([True], key[1:] != key[:-1]))
-            edges, weights = edges[first], weights[first]
-        return _longest_paths(self.n, edges.astype(np.int64), weights, self.chains)
-
-
-def _relaxation_bounds(cmap, profiles: _Profiles) -> tuple[dict, int]:
-    """The bound of every feasible assignment of the proven clusters, and their count.
+def _relaxation_bounds(cmap, profiles: _Profiles) -> tuple[dict, int, tuple[int, ...]]:
+    """The bound of every feasible assignment of the proven clusters, and the clusters.
 
     Returns:
         {leaders per cluster: bound [s]} (assignments shown infeasible are left out;
-        empty where there are more than :data:`MAX_COMPONENTS` clusters), and the count.
+        empty where there are more than :data:`MAX_COMPONENTS` clusters), the number of
+        clusters, and the map component (index in ``cmap.components``) of each.
     """
     dmap = cmap.distance_map
     proven = dmap.distance <= dmap.safety_margin
     labels, count = ndimage.label(proven, structure=np.ones((3, 3), dtype=int))
     if count > MAX_COMPONENTS:
-        return {}, count
+        return {}, count, ()
+    owners = _owners(cmap, labels, count)
     grids = (dmap.s1, dmap.s2)
-    graph = _Graph((len(dmap.s1), len(dmap.s2)))
+    graph = ChainGraph((len(dmap.s1), len(dmap.s2)))
 
     def index_of(robot, s, leaving):
         k = np.searchsorted(grids[robot], s)  # grid index of s (a grid value)
@@ -267,7 +210,7 @@ def _relaxation_bounds(cmap, profiles: _Profiles) -> tuple[dict, int]:
         clusters.append(np.column_stack((dmap.s1[i], dmap.s2[j])))
     bounds = {}
     for leaders in itertools.product((0, 1), repeat=count):
-        systems = [_constraints(pts, lead, profiles, index_of)
+        systems = [precedence_edges(pts, lead, profiles, index_of)
                    for pts, lead in zip(clusters, leaders, strict=True)]
         if any(s is None for s in systems):
             continue
@@ -277,20 +220,37 @@ def _relaxation_bounds(cmap, profiles: _Profiles) -> tuple[dict, int]:
         lag = (x[graph.start[0] + len(dmap.s1) - 2], x[graph.start[1] + len(dmap.s2) - 2])
         bounds[leaders] = float(max(profiles.optimum[0] + lag[0],
                                     profiles.optimum[1] + lag[1]))
-    return bounds, count
+    return bounds, count, owners
+
+
+def _owners(cmap, labels: np.ndarray, count: int) -> tuple[int, ...]:
+    """The map component of each cluster of proven points.
+
+    A proven grid point is a corner of cells none of which is certified free, so its
+    cluster lies in one component of those cells.
+    """
+    cells, _ = ndimage.label(cmap.certificate.status != FREE,
+                             structure=np.ones((3, 3), dtype=int))
+    index = {comp.label: k for k, comp in enumerate(cmap.components)}
+    out = []
+    for label in range(1, count + 1):
+        i, j = np.argwhere(labels == label)[0]
+        cell = cells[min(i, cells.shape[0] - 1), min(j, cells.shape[1] - 1)]
+        out.append(index.get(int(cell), -1))
+    return tuple(out)
 
 
 def _rest_waits(points_by_component, leaders, profiles: _Profiles):
     """Least waits at rest points keeping every component's points in the leaders' order."""
     sizes = (len(profiles.rest_s[0]) + 1, len(profiles.rest_s[1]) + 1)
-    graph = _Graph(sizes)
+    graph = ChainGraph(sizes)
 
     def index_of(robot, s, leaving):
         return graph.node(robot, profiles.rest_index(robot, s, leaving))
 
     systems = []
     for pts, lead in zip(points_by_component, leaders, strict=True):
-        system = _constraints(pts, lead, profiles, index_of)
+        system = precedence_edges(pts, lead, profiles, index_of)
         if system is None:
             return None
         systems.append(system)
@@ -379,10 +339,10 @@ def mixed_orders(space, cmap, solos: tuple[SoloMotion, SoloMotion]) -> MixedOrde
         solos: Both robots' solo time-optimal motions.
     """
     profiles = _Profiles(solos)
-    bounds, clusters = _relaxation_bounds(cmap, profiles)
+    bounds, clusters, owners = _relaxation_bounds(cmap, profiles)
     count = len(cmap.components)
     if count > MAX_COMPONENTS:
-        return MixedOrders((), bounds, clusters)
+        return MixedOrders((), bounds, clusters, owners)
     cells, proven = _cell_points(cmap), _proven_points(cmap)
     found = []
     for leaders in itertools.product((0, 1), repeat=count):
@@ -399,4 +359,4 @@ def mixed_orders(space, cmap, solos: tuple[SoloMotion, SoloMotion]) -> MixedOrde
         found.append(OrderAssignment(leaders, curve.makespan,
                                      tuple(tuple(float(w) for w in ws) for ws in waits),
                                      curve, cl))
-    return MixedOrders(tuple(found), bounds, clusters)
+    return MixedOrders(tuple(found), bounds, clusters, owners)

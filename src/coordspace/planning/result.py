@@ -112,18 +112,11 @@ class PlanResult:
         (:meth:`~coordspace.planning.mixed.MixedOrders.lower_bound`), the pure ones
         tightened by the least delays'. Never below T_lb = max(T1*, T2*).
         """
-        pure = []
-        for order in self.orders:
-            if isinstance(order, LeastDelay):
-                pure.append(order.lower_bound)
-            elif isinstance(order, DelayError) and not order.certified:
-                pure.append(math.inf)  # shown impossible
-            else:
-                pure.append(-math.inf)  # undecided: no claim
+        pure = self._pure_bounds()
         if self.mixed is not None:
-            bound = self.mixed.lower_bound((max(pure[0], 0.0), max(pure[1], 0.0)))
+            bound = self.mixed.lower_bound(pure)
             return self.lower_bound if math.isnan(bound) else max(self.lower_bound, bound)
-        if len(self.coordination_map.components) != 1:
+        if len(self.coordination_map.components) != 1 or 0.0 in pure:
             return self.lower_bound
         return max(self.lower_bound, min(pure))
 
@@ -134,10 +127,37 @@ class PlanResult:
 
     @property
     def rows(self) -> tuple[ComparisonRow, ...]:
-        """The comparison table: the planner first, then every baseline."""
-        return tuple(ComparisonRow(c.method, c.makespan, c.makespan / self.lower_bound - 1.0,
-                                   c.clearance, c.planning_time, c.note, self._class_bound(c))
-                     for c in (self.best, *self.baselines))
+        """The comparison table: the planner, every baseline, then each mixed order.
+
+        A mixed order's row is its waits-at-rest-points motion, with the lower bound of the
+        motions that pass the components in that order (its planning time is the mixed
+        analysis's, shared by all: nan per row).
+        """
+        rows = [ComparisonRow(c.method, c.makespan, c.makespan / self.lower_bound - 1.0,
+                              c.clearance, c.planning_time, c.note, self._class_bound(c))
+                for c in (self.best, *self.baselines)]
+        if self.mixed is not None:
+            pure = self._pure_bounds()
+            for found in self.mixed.assignments:
+                orders = "/".join(str(r + 1) for r in found.leaders)
+                rows.append(ComparisonRow(
+                    f"waits (orders {orders})", found.makespan,
+                    found.makespan / self.lower_bound - 1.0, found.clearance.lower_bound,
+                    math.nan, "waits at the robots' rest points",
+                    self.mixed.assignment_bound(found.leaders, pure)))
+        return tuple(rows)
+
+    def _pure_bounds(self) -> tuple[float, float]:
+        """Each pure order's proven bound (inf: impossible; 0: no claim)."""
+        out = []
+        for order in self.orders:
+            if isinstance(order, LeastDelay):
+                out.append(order.lower_bound)
+            elif isinstance(order, DelayError) and not order.certified:
+                out.append(math.inf)
+            else:
+                out.append(0.0)
+        return out[0], out[1]
 
     def _class_bound(self, cand: PlanCandidate) -> float:
         if cand is self.best:
@@ -196,12 +216,14 @@ class PlanResult:
                  f"{'time s':>9}"]
         for row in self.rows:
             ok = math.isfinite(row.makespan_s)
+            took = f"{row.planning_time_s:>9.3f}" if math.isfinite(row.planning_time_s) else (
+                f"{'—':>9}")
             lines.append(
                 f"{row.method:<28}"
                 + (f"{row.makespan_s:>12.4f}{row.gap_to_lower_bound * 100:>12.2f}%"
                    f"{row.min_clearance_m * 1000:>14.2f}" if ok else f"{'—':>12}{'—':>13}"
                    f"{'—':>14}")
-                + f"{row.planning_time_s:>9.3f}" + (f"  ({row.note})" if row.note else ""))
+                + took + (f"  ({row.note})" if row.note else ""))
         t1, t2 = self.solo_durations
         lines.append(f"lower bound T_lb = max(T1*, T2*) = {self.lower_bound:.4f} s "
                      f"(T1* = {t1:.4f} s, T2* = {t2:.4f} s)")
