@@ -35,7 +35,7 @@ issue 12 part 6, each PASS, FAIL or n/a:
 - median planning time ≤ 1 s per group (the target is for two cores; the cores this process
   may use are printed).
 
-Run: python benchmarks/bench_planner.py [--single 50] [--multi 30] [--seed 2026] [--quick]
+Run: python benchmarks/bench_planner.py [--single 50] [--multi 30] [--seed 2026] [--quick] [--verify]
 (``--quick``: 5 single and 3 multi scenes, a smoke run, ~10 s; the defaults took ~70 s on two
 cores with warm numba caches, ~2.5 minutes on a cold one).
 """
@@ -48,12 +48,19 @@ import math
 import os
 import statistics
 import sys
+import tempfile
 import time
+from pathlib import Path
 from typing import NamedTuple
 
+import yaml
+
+from coordspace.io import scenario_from_dict
 from coordspace.planning import plan
 from coordspace.planning.delay import LeastDelay
-from coordspace.scenes import random_scene
+from coordspace.scenes import random_scene, scenario_mapping
+from coordspace.verify import verify_plan
+from coordspace.workflow import plan_scenario, write_plan_folder
 
 #: Single component: planner within this of the faster order's exact optimum (relative).
 SINGLE_TOLERANCE = 1e-4
@@ -95,6 +102,8 @@ class Record(NamedTuple):
         audit_passed: Whether the planned trajectory passes the continuous-time audit.
         mixed: The best mixed-order figures, None while the planner has none.
         warnings: The messages coordspace logged at WARNING or above while planning it.
+        verified: With ``--verify``: "passed", or why the written plan fails
+            ``coordspace verify``; None without.
         error: ``"Class: message"`` of the exception that stopped the scene, else None.
     """
 
@@ -110,6 +119,7 @@ class Record(NamedTuple):
     audit_passed: bool = False
     mixed: MixedFigures | None = None
     warnings: tuple[str, ...] = ()
+    verified: str | None = None
     error: str | None = None
 
     @property
@@ -179,7 +189,21 @@ def _error(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {' '.join(str(exc).split())[:200]}"
 
 
-def _run(kind: str, seed: int) -> Record:
+def _verified(scene) -> str:
+    """Plan ``scene`` the user's way (scenario file, workflow, plan folder) and verify it.
+
+    Returns "passed" or the verifier's reasons.
+    """
+    text = yaml.safe_dump(scenario_mapping(scene.scenario))
+    scenario = scenario_from_dict(yaml.safe_load(text))
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp) / "plan"
+        write_plan_folder(plan_scenario(scenario), folder, scenario_text=text, figures=False)
+        report = verify_plan(folder, require_manifest=True)
+    return "passed" if report.passed else "; ".join(report.reasons)
+
+
+def _run(kind: str, seed: int, verify: bool = False) -> Record:
     """The record of the scene of ``kind`` drawn from ``seed``; failures are recorded."""
     _LOG.take()  # drop what the scene's draw logged
     try:
@@ -189,10 +213,11 @@ def _run(kind: str, seed: int) -> Record:
     try:
         result = plan(scene.scenario)
         best_pure, pure_bound = _pure_figures(result)
-        return Record(scene.label, kind, scene.components, result.best.makespan, best_pure,
-                      pure_bound, result.optimum_bound, result.planning_time, _winner(result),
-                      bool(result.best.trajectory.audit().passed), _mixed_figures(result),
-                      _LOG.take())
+        record = Record(scene.label, kind, scene.components, result.best.makespan, best_pure,
+                        pure_bound, result.optimum_bound, result.planning_time,
+                        _winner(result), bool(result.best.trajectory.audit().passed),
+                        _mixed_figures(result), _LOG.take())
+        return record._replace(verified=_verified(scene)) if verify else record
     except Exception as exc:
         return Record(scene.label, kind, scene.components, warnings=_LOG.take(),
                       error=_error(exc))
@@ -216,6 +241,7 @@ def _row(r: Record) -> str:
     mixed = r.mixed.makespan if r.mixed else math.nan
     audit = "" if r.audit_passed else "  [fails its audit]"
     audit += f"  [{len(r.warnings)} warning(s)]" if r.warnings else ""
+    audit += f"  [verify: {r.verified}]" if r.verified not in (None, "passed") else ""
     return (f"{r.label:<20}{r.components:>5}{_secs(r.makespan)}{_secs(r.best_pure)}"
             f"{_secs(mixed)}{_rel(r.vs_pure)}{_rel(r.vs_bound)}{r.planning_time:>7.3f}  "
             f"{r.winner}{audit}")
@@ -324,6 +350,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--single", type=int, default=50, help="single-component scenes")
     parser.add_argument("--multi", type=int, default=30, help="multi-component scenes")
     parser.add_argument("--seed", type=int, default=2026, help="seed of each group's first scene")
+    parser.add_argument("--verify", action="store_true",
+                        help="also write each plan the user's way and run coordspace verify on it")
     parser.add_argument("--quick", action="store_true",
                         help=f"smoke run: {QUICK[0]} single and {QUICK[1]} multi scenes")
     args = parser.parse_args(argv)
@@ -347,7 +375,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"\n{kind} ({count} scenes)\n{HEADER}")
         groups[kind] = []
         for i in range(count):
-            groups[kind].append(_run(kind, args.seed + i))
+            groups[kind].append(_run(kind, args.seed + i, args.verify))
             print(_row(groups[kind][-1]), flush=True)
     print()
     for kind, records in groups.items():
@@ -355,6 +383,13 @@ def main(argv: list[str] | None = None) -> int:
     print("\ntargets (issue 12 part 6):")
     lines = _single_targets(groups["single"]) + _multi_targets(groups["multi"])
     lines += [_time_target(kind, records, cores) for kind, records in groups.items()]
+    if args.verify:
+        done = [r for records in groups.values() for r in records if r.verified is not None]
+        bad = [r.label for r in done if r.verified != "passed"]
+        lines.append(_verdict(not bad and bool(done),
+                              f"every planned motion passes coordspace verify ({len(done)} "
+                              f"written and verified, {len(bad)} failed"
+                              + (f": {', '.join(bad)})" if bad else ")")))
     for line in lines:
         print(f"  {line}")
     print(f"\ntotal {time.perf_counter() - t0:.1f} s")
