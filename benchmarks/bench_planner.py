@@ -35,9 +35,10 @@ issue 12 part 6, each PASS, FAIL or n/a:
 - median planning time ≤ 1 s per group (the target is for two cores; the cores this process
   may use are printed).
 
-Run: python benchmarks/bench_planner.py [--single 50] [--multi 30] [--seed 2026] [--quick] [--verify]
-(``--quick``: 5 single and 3 multi scenes, a smoke run, ~10 s; the defaults took ~70 s on two
-cores with warm numba caches, ~2.5 minutes on a cold one).
+Run: python benchmarks/bench_planner.py [--single 50] [--multi 30] [--seed 2026] [--quick]
+[--verify] (``--quick``: 5 single and 3 multi scenes, a smoke run, ~10 s; the defaults took
+~70 s on two cores with warm numba caches, ~2.5 minutes on a cold one; ``--verify`` also
+writes each plan as ``coordspace plan`` does and runs ``coordspace verify`` on it).
 """
 
 from __future__ import annotations
