@@ -43,10 +43,13 @@ from coordspace.planning.delay import CERTIFIED_BUFFER
 from coordspace.planning.precedence import ChainGraph, precedence_edges
 from coordspace.planning.solo import SoloMotion
 
-__all__ = ["MAX_COMPONENTS", "OrderAssignment", "mixed_orders"]
+__all__ = ["MAX_COMPONENTS", "MAX_MOTIONS", "MixedOrders", "OrderAssignment", "mixed_orders"]
 
 #: More components than this: assignments are not enumerated (2^C of them).
 MAX_COMPONENTS = 8
+#: Assignments whose motion is built and certified: those whose cells' waits are the fastest
+#: (the narrowing moves each towards the proven points' waits by less than a cell).
+MAX_MOTIONS = 4
 #: Time samples of each solo motion for t*_r(s).
 PROFILE_SAMPLES = 20001
 #: Bisection steps between the proven points' waits and the cells' waits.
@@ -85,7 +88,8 @@ class MixedOrders:
     """The mixed-order analysis of one scene.
 
     Attributes:
-        assignments: Every assignment of the map's components that admits a waits motion.
+        assignments: The assignments of the map's components whose waits motion was built
+            and certified (the :data:`MAX_MOTIONS` fastest of those the cells admit).
         bounds: The relaxation bound [s] of every assignment of the proven clusters
             (leaders per cluster ↦ bound) not shown infeasible; empty where there are more
             than :data:`MAX_COMPONENTS` clusters.
@@ -331,7 +335,11 @@ def _narrowed(space, profiles: _Profiles, cell_waits, proven_waits, leaders):
 
 
 def mixed_orders(space, cmap, solos: tuple[SoloMotion, SoloMotion]) -> MixedOrders:
-    """Every order assignment's waits-at-rest-points motion, and the relaxation bound.
+    """The fastest assignments' waits-at-rest-points motions, and every relaxation bound.
+
+    Every assignment of the map's components is solved for its cells' waits; the
+    :data:`MAX_MOTIONS` fastest are narrowed and certified. Every assignment of the proven
+    clusters gets its relaxation bound.
 
     Args:
         space: The coordination space.
@@ -344,13 +352,18 @@ def mixed_orders(space, cmap, solos: tuple[SoloMotion, SoloMotion]) -> MixedOrde
     if count > MAX_COMPONENTS:
         return MixedOrders((), bounds, clusters, owners)
     cells, proven = _cell_points(cmap), _proven_points(cmap)
-    found = []
+    feasible = []  # (makespan of the cells' waits, leaders, the waits)
     for leaders in itertools.product((0, 1), repeat=count):
         points = [first if lead == 0 else second
                   for (first, second), lead in zip(cells, leaders, strict=True)]
         cell_waits = _rest_waits(points, leaders, profiles)
-        if cell_waits is None:
-            continue
+        if cell_waits is not None:
+            span = max(so.duration + float(np.sum(w)) for so, w in zip(solos, cell_waits,
+                                                                        strict=True))
+            feasible.append((span, leaders, cell_waits))
+    feasible.sort(key=lambda item: item[0])
+    found = []
+    for _, leaders, cell_waits in feasible[:MAX_MOTIONS]:
         proven_waits = _rest_waits(proven, leaders, profiles)
         motion = _narrowed(space, profiles, cell_waits, proven_waits, leaders)
         if motion is None:
