@@ -196,14 +196,14 @@ def least_delay(space: CoordinationSpace, solos: tuple[SoloMotion, SoloMotion], 
     hi, hi_cl, lo, proven, depth = _first_certified(search, (j + 1) * top / steps, top,
                                                     top_cl, lo, depth)
     # Δ* itself: the least delay that keeps the margin
-    exact = _Bracket(lo, depth, hi, hi_cl.sampled_minimum - search.margin, proven, hi_cl)
+    exact = Bracket(lo, depth, hi, hi_cl.sampled_minimum - search.margin, proven, hi_cl)
     exact.narrow(search, 0.0, tolerance)
     # the motion keeps CERTIFIED_BUFFER above the margin: the least such delay, from Δ* up
     buffered = _buffered(search, exact, top, tolerance)
     return _result(search, buffered.hi, (exact.proven, exact.hi), buffered.hi_clearance)
 
 
-def _buffered(search: _Search, exact: _Bracket, top: float, tolerance: float) -> _Bracket:
+def _buffered(search: _Search, exact: Bracket, top: float, tolerance: float) -> Bracket:
     """A delay certified clear by :data:`CERTIFIED_BUFFER`, at most 1.5 buffers clear.
 
     Steps up from Δ*'s hi (doubling, the first step from the slope of f there) to a delay
@@ -222,16 +222,18 @@ def _buffered(search: _Search, exact: _Bracket, top: float, tolerance: float) ->
             break
         lo, lo_value, step = at, value, 2.0 * step
         at += step
-    bracket = _Bracket(min(lo, at), lo_value, at, value, exact.proven, cl)
+    bracket = Bracket(min(lo, at), lo_value, at, value, exact.proven, cl)
     bracket.narrow(search, CERTIFIED_BUFFER, tolerance, accept=0.5 * CERTIFIED_BUFFER)
     return bracket
 
 
-class _Bracket:
+class Bracket:
     """lo < root ≤ hi of f(Δ) = least clearance − margin − buffer, by false position.
 
     f(lo) ≤ 0 (not certified clear), f(hi) > 0 (certified clear); f is the least sampled
-    clearance of the delayed pair, smooth in Δ near the root, so false position (Illinois)
+    clearance of the motion with parameter Δ (a delay here, a wait in
+    :mod:`coordspace.planning.mixed`: ``search.decide(Δ, buffer)`` certifies it), smooth in
+    Δ near the root, so false position (Illinois)
     converges in a few certificates where bisection needs twenty. A certificate costs more
     the closer f is to 0, so the points are placed beside the estimated root, alternately
     0.45 tolerance after and before it: once the estimate is good, two certificates close

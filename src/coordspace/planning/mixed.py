@@ -39,7 +39,12 @@ from scipy import ndimage
 
 from coordspace.cspace import FREE, CurveClearance, clearance_along, decided_clearance
 from coordspace.curves.schedule import WaitCurve
-from coordspace.planning.delay import CERTIFIED_BUFFER
+from coordspace.planning.delay import (
+    CERTIFICATE_TOLERANCE,
+    CERTIFIED_BUFFER,
+    DELAY_TOLERANCE,
+    Bracket,
+)
 from coordspace.planning.precedence import ChainGraph, precedence_edges
 from coordspace.planning.solo import SoloMotion
 
@@ -103,7 +108,7 @@ class MixedOrders:
     owners: tuple[int, ...] = ()
 
     def assignment_bound(self, leaders: tuple[int, ...],
-                         pure: tuple[float, float] = (np.inf, np.inf)) -> float:
+                         pure: tuple[float, float] = (0.0, 0.0)) -> float:
         """Lower bound [s] of the motions passing each map component as ``leaders`` say.
 
         Those motions pass every cluster of a component in its order: the relaxation bound
@@ -118,12 +123,12 @@ class MixedOrders:
             bound = max(bound, pure[leaders[0]])
         return float(bound)
 
-    def lower_bound(self, pure: tuple[float, float] = (np.inf, np.inf)) -> float:
+    def lower_bound(self, pure: tuple[float, float] = (0.0, 0.0)) -> float:
         """A lower bound of every coordination's makespan [s] (nan: none).
 
         The least bound over the assignments; the two pure ones (every cluster passed first
         by the same robot) take ``pure[r]`` instead where it is tighter (the exact least
-        delay's bound, inf for an order shown impossible).
+        delay's bound, inf for an order shown impossible; 0, the default, claims nothing).
         """
         if self.clusters > MAX_COMPONENTS:
             return float("nan")
@@ -301,11 +306,19 @@ def _proven_points(cmap) -> list[np.ndarray]:
     return out
 
 
-def _motion(space, profiles: _Profiles, waits, leaders) -> tuple[WaitCurve, CurveClearance]:
+def _motion(space, profiles: _Profiles, waits, leaders,
+            threshold: float | None = None) -> tuple[WaitCurve, CurveClearance]:
+    """The waits' motion and its certificate, decided against ``threshold`` [m].
+
+    The threshold is the margin and the buffer by default; decided to 1e-10 m.
+    """
     orders = "/".join(str(r + 1) for r in leaders)
     curve = WaitCurve(profiles.solos, tuple(profiles.rest_t), tuple(map(tuple, waits)),
                       f"waits at rest points (orders {orders})")
-    return curve, clearance_along(space, curve, margin=space.safety_margin + CERTIFIED_BUFFER)
+    if threshold is None:
+        threshold = space.safety_margin + CERTIFIED_BUFFER
+    return curve, clearance_along(space, curve, tolerance=CERTIFICATE_TOLERANCE,
+                                  margin=threshold)
 
 
 def _narrowed(space, profiles: _Profiles, cell_waits, proven_waits, leaders):
@@ -332,6 +345,63 @@ def _narrowed(space, profiles: _Profiles, cell_waits, proven_waits, leaders):
         else:
             lo = mid
     return best
+
+
+class _WaitSearch:
+    """One wait of a schedule as the parameter of a :class:`~.delay.Bracket` search."""
+
+    def __init__(self, space, profiles: _Profiles, waits, robot: int, index: int, leaders):
+        self.space, self.profiles, self.leaders = space, profiles, leaders
+        self.waits, self.robot, self.index = waits, robot, index
+        self.margin = space.safety_margin
+
+    def schedule(self, value: float):
+        """The waits with this one set to ``value`` [s]."""
+        out = [np.array(w, dtype=float) for w in self.waits]
+        out[self.robot][self.index] = value
+        return tuple(out)
+
+    def decide(self, value: float, buffer: float = 0.0):
+        """``"clear"``, ``"collides"`` or ``"undecided"`` against margin + buffer."""
+        threshold = self.margin + buffer
+        _, cl = _motion(self.space, self.profiles, self.schedule(value), self.leaders,
+                        threshold)
+        if cl.lower_bound > threshold:
+            return "clear", cl
+        return ("collides" if cl.sampled_minimum <= threshold else "undecided"), cl
+
+
+def _tightened(space, profiles: _Profiles, motion, proven_waits, leaders):
+    """Each wait lowered towards the proven points' as far as the certificate allows.
+
+    One wait at a time (the larger differences first), by false position on the certified
+    clearance of the actual motion, to 1e-6 s or half a buffer of clearance: the map's cell
+    slack left in the narrowed schedule goes, as for the least delay.
+    """
+    curve, cl, waits = motion
+    if proven_waits is None:
+        return motion
+    waits = tuple(np.array(w, dtype=float) for w in waits)
+    order = sorted(((float(w[j] - p[j]), r, j) for r, (w, p) in
+                    enumerate(zip(waits, proven_waits, strict=True)) for j in range(len(w))),
+                   reverse=True)
+    for gap, r, j in order:
+        if gap <= DELAY_TOLERANCE:
+            break
+        search = _WaitSearch(space, profiles, waits, r, j, leaders)
+        low = float(proven_waits[r][j])
+        verdict, low_cl = search.decide(low, CERTIFIED_BUFFER)
+        if verdict == "clear":
+            waits, cl = search.schedule(low), low_cl
+            continue
+        threshold = space.safety_margin + CERTIFIED_BUFFER
+        bracket = Bracket(low, low_cl.sampled_minimum - threshold, float(waits[r][j]),
+                          cl.sampled_minimum - threshold, low, cl)
+        bracket.narrow(search, CERTIFIED_BUFFER, DELAY_TOLERANCE,
+                       accept=0.5 * CERTIFIED_BUFFER)
+        waits, cl = search.schedule(bracket.hi), bracket.hi_clearance
+    curve, _ = _motion(space, profiles, waits, leaders)
+    return curve, cl, waits
 
 
 def mixed_orders(space, cmap, solos: tuple[SoloMotion, SoloMotion]) -> MixedOrders:
@@ -368,6 +438,7 @@ def mixed_orders(space, cmap, solos: tuple[SoloMotion, SoloMotion]) -> MixedOrde
         motion = _narrowed(space, profiles, cell_waits, proven_waits, leaders)
         if motion is None:
             continue
+        motion = _tightened(space, profiles, motion, proven_waits, leaders)
         curve, cl, waits = motion
         found.append(OrderAssignment(leaders, curve.makespan,
                                      tuple(tuple(float(w) for w in ws) for ws in waits),
