@@ -144,3 +144,29 @@ def test_the_planner_takes_the_best_mixed_order(multi):
         for row in waits:
             assert result.optimum_bound * (1 - 1e-12) <= row.lower_bound_s
             assert row.lower_bound_s <= row.makespan_s * (1 + 1e-12)
+
+
+def test_clusters_of_the_bound_are_connected_in_collision(multi):
+    from coordspace.planning.mixed import _certified_clusters
+
+    scene, _ = multi[0]
+    cmap = map_coordination_space(scene.scenario, resolution=150)
+    dmap, space = cmap.distance_map, cmap.space
+    labels, count = _certified_clusters(space, dmap)
+    assert 1 <= count <= 8
+    # every proven point of a cluster is in collision; neighbours of one cluster are
+    # joined through the collision region (checked on 2001 samples of their segment)
+    assert np.all(dmap.distance[labels > 0] <= dmap.safety_margin)
+    rng = np.random.default_rng(3)
+    i, j = np.nonzero(labels > 0)
+    checked = 0
+    for k in rng.permutation(len(i))[:400]:
+        for di, dj in ((1, 0), (0, 1), (1, 1)):
+            a, b = i[k] + di, j[k] + dj
+            if a < labels.shape[0] and b < labels.shape[1] and labels[a, b] == labels[i[k], j[k]]:
+                frac = np.linspace(0.0, 1.0, 2001)
+                s1 = dmap.s1[i[k]] + (dmap.s1[a] - dmap.s1[i[k]]) * frac
+                s2 = dmap.s2[j[k]] + (dmap.s2[b] - dmap.s2[j[k]]) * frac
+                assert space.distance(s1, s2).distance.max() <= dmap.safety_margin
+                checked += 1
+    assert checked > 100
