@@ -106,9 +106,9 @@ class MixedOrders:
         assignments: The assignments of the map's components whose waits motion was built
             and certified (the :data:`MAX_MOTIONS` fastest of those the cells admit).
         bounds: The relaxation bound [s] of every assignment of the proven clusters
-            (leaders per cluster ↦ bound) not shown infeasible; empty where there are more
-            than :data:`MAX_COMPONENTS` clusters.
-        clusters: Number of clusters of proven collision points.
+            (leaders per cluster ↦ bound) not shown infeasible.
+        clusters: Number of clusters of proven collision points (at most
+            :data:`MAX_COMPONENTS`: the largest are kept).
         owners: The map component (index in the map's ``components``) of each cluster.
     """
 
