@@ -147,7 +147,7 @@ def test_the_planner_takes_the_best_mixed_order(multi):
 
 
 def test_clusters_of_the_bound_are_connected_in_collision(multi):
-    from coordspace.planning.mixed import _certified_clusters
+    from coordspace.planning.relaxation import _certified_clusters
 
     scene, _ = multi[0]
     cmap = map_coordination_space(scene.scenario, resolution=150)
