@@ -181,7 +181,11 @@ def test_write_is_atomic_and_bad_gif_rejected(tmp_path, monkeypatch):
 def test_comparison_columns_are_documented():
     keys = [key for key, _, _ in report_sections.COMPARISON_COLUMNS]
     assert keys == ["method", "makespan_s", "gap_to_lower_bound", "min_clearance_m",
-                    "planning_time_s", "note"]
+                    "planning_time_s", "lower_bound_s", "note"]
+    # every column is a field of the planner's rows
+    from coordspace.planning import ComparisonRow
+
+    assert set(keys) <= set(ComparisonRow.__dataclass_fields__)
 
 
 # ---------------------------------------------------------------- a real headless browser

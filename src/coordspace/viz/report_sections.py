@@ -49,10 +49,13 @@ COMPARISON_COLUMNS: tuple[tuple[str, str, Callable[[object], str]], ...] = (
     ("gap_to_lower_bound", "gap to the lower bound [%]", _number(".2f", 100.0)),
     ("min_clearance_m", "certified minimum clearance [mm]", _number(".2f", 1000.0)),
     ("planning_time_s", "planning time [s]", _number(".3f")),
+    ("lower_bound_s", "proven lower bound of its class [s]", _number(".6f")),
     ("note", "note", lambda v: "" if v is None else str(v)),
 )
 """Keys of a comparison row, their column headers and formats. ``gap_to_lower_bound`` is a
-fraction (0.05: 5 % above the lower bound); a missing key, None, inf or nan shows as a dash
+fraction (0.05: 5 % above T_lb); ``lower_bound_s`` bounds the makespan of every motion of the
+row's class (the planner's: of every coordination); a missing key, None, inf or nan shows as
+a dash
 (the rows of :attr:`coordspace.planning.PlanResult.rows`, :class:`~coordspace.planning.
 ComparisonRow`, have these fields)."""
 
