@@ -47,19 +47,7 @@ from coordspace.verify.open_loop_records import (
     TorquePieces,
 )
 
-__all__ = [
-    "TABLEAU",
-    "ArmParameters",
-    "DynamicsWork",
-    "PieceTorque",
-    "RightHandSide",
-    "StageWork",
-    "Tableau",
-    "Tolerances",
-    "TorquePieces",
-    "forward_dynamics",
-    "integrate_pieces",
-]
+__all__ = ["TABLEAU", "forward_dynamics", "integrate_pieces"]
 
 
 #: DOP853's tableau, as scipy's solver uses it.
@@ -324,23 +312,17 @@ def forward_dynamics(arm, q: np.ndarray, dq: np.ndarray, tau: np.ndarray,
     return out
 
 
-def integrate_pieces(arm, starts: np.ndarray, ends: np.ndarray, base: np.ndarray,
-                     slope: np.ndarray, reference: np.ndarray, coulomb: np.ndarray,
-                     sample: np.ndarray, y0: np.ndarray, states: np.ndarray, rtol: float,
-                     atol: float) -> tuple[int, int, float, np.ndarray]:
+def integrate_pieces(arm, pieces: TorquePieces, y0: np.ndarray, states: np.ndarray,
+                     rtol: float, atol: float) -> tuple[int, int, float, np.ndarray]:
     """Integrate consecutive pieces (P of them) of linear torque from the state ``y0``.
 
     Args:
         arm: The arm.
-        starts: Start of each piece [s], shape (P,).
-        ends: End of each piece [s], shape (P,).
-        base: τ(t) = base + slope (t − reference) on each piece [N m], shape (P, n).
-        slope: [N m/s], shape (P, n).
-        reference: [s], shape (P, n).
-        coulomb: The Coulomb friction torque on each piece [N m], shape (P, n).
-        sample: Row of ``states`` that receives the state at the piece's end, −1 for none,
-            shape (P,).
-        y0: State (q, q̇) at ``starts[0]``, shape (2n,).
+        pieces: The pieces (:class:`TorquePieces`: contiguous float arrays, ``sample``
+            int64): on each, τ(t) = base + slope (t − reference) and a fixed Coulomb
+            torque; ``sample`` is the row of ``states`` that receives the state at the
+            piece's end, −1 for none.
+        y0: State (q, q̇) at ``pieces.starts[0]``, shape (2n,).
         states: Output array (N, 2n), written in place.
         rtol: The integrator's relative tolerance.
         atol: Its absolute tolerance [rad, rad/s].
@@ -350,9 +332,6 @@ def integrate_pieces(arm, starts: np.ndarray, ends: np.ndarray, base: np.ndarray
         :data:`NOT_FINITE`; the right-hand-side evaluations; where a failure happened [s];
         the state at the last piece's end.
     """
-    pieces = TorquePieces(*(np.ascontiguousarray(x, dtype=float)
-                            for x in (starts, ends, base, slope, reference, coulomb)),
-                          np.ascontiguousarray(sample, dtype=np.int64))
     parameters, _ = _arm_parameters(arm)
     status, evaluations, t_fail, y = _integrate(pieces, np.asarray(y0, dtype=float), states,
                                                 parameters, TABLEAU,

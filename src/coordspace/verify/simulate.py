@@ -223,9 +223,7 @@ def _simulate_compiled(arm: PlanarArm, pieces: _Pieces, states: np.ndarray,
             state = planned[k]
         chunk = slice(int(a), int(b))
         status, count, t_fail, state = open_loop.integrate_pieces(
-            arm, pieces.starts[chunk], pieces.ends[chunk], pieces.base[chunk],
-            pieces.slope[chunk], pieces.reference[chunk], pieces.coulomb[chunk],
-            pieces.sample[chunk], state, states, rtol, atol)
+            arm, pieces.torque(chunk), state, states, rtol, atol)
         evaluations += count
         if status != open_loop.OK:
             reason = ("the step size fell below the rounding of t"

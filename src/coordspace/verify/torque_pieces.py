@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from coordspace.robots.arm import PlanarArm
+from coordspace.verify.open_loop_records import TorquePieces
 from coordspace.verify.plan_file import RobotMotion
 from coordspace.verify.torque_model import step_torques
 
@@ -59,6 +60,13 @@ class _Pieces:
     coulomb: np.ndarray
     sample: np.ndarray
     step: np.ndarray
+
+    def torque(self, chunk: slice) -> TorquePieces:
+        """The pieces ``chunk`` as the compiled open loop takes them (contiguous arrays)."""
+        return TorquePieces(*(np.ascontiguousarray(x[chunk], dtype=float)
+                              for x in (self.starts, self.ends, self.base, self.slope,
+                                        self.reference, self.coulomb)),
+                            np.ascontiguousarray(self.sample[chunk], dtype=np.int64))
 
 
 def _pieces(arm: PlanarArm, t: np.ndarray, robot: RobotMotion) -> _Pieces:
