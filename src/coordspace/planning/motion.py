@@ -30,9 +30,9 @@ def exact_trajectory(scenario, curve: MotionCurve | WaitCurve, knots: int = 400)
     """
     sigma = np.unique(np.concatenate((np.linspace(0.0, 1.0, knots), curve.breakpoints)))
     x = np.full(len(sigma), 1.0 / curve.makespan**2)
-    if isinstance(curve, WaitCurve):
-        method = "waits at rest points"
-    else:
+    if isinstance(curve, MotionCurve):  # start delays only
         method = "solo optima" if max(curve.starts) == 0 else "delay"
+    else:
+        method = "waits at rest points"
     sol = PhaseSolution(method, sigma, x, np.zeros(len(sigma) - 1))
     return least_slowdown(Trajectory.from_solution(CoupledSystem(scenario, curve), sol))
