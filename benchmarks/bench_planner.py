@@ -57,9 +57,10 @@ from typing import NamedTuple
 import yaml
 
 from coordspace.io import scenario_from_dict
+from coordspace.io.scenario_mapping import scenario_mapping
 from coordspace.planning import plan
 from coordspace.planning.delay import LeastDelay
-from coordspace.scenes import random_scene, scenario_mapping
+from coordspace.scenes import random_scene
 from coordspace.verify import verify_plan
 from coordspace.workflow import plan_scenario, write_plan_folder
 

@@ -9,7 +9,8 @@ import yaml
 
 from coordspace.cli import main
 from coordspace.io import scenario_from_dict
-from coordspace.scenes import scenario_mapping, scenes
+from coordspace.io.scenario_mapping import scenario_mapping
+from coordspace.scenes import scenes
 from coordspace.verify import verify_plan
 
 
