@@ -254,15 +254,20 @@ def _proven_points(cmap) -> list[np.ndarray]:
     return out
 
 
+def _curve(profiles: _Profiles, waits, leaders) -> WaitCurve:
+    """The motion of these waits at the rest points."""
+    orders = "/".join(str(r + 1) for r in leaders)
+    return WaitCurve(profiles.solos, tuple(profiles.rest_t), tuple(map(tuple, waits)),
+                     f"waits at rest points (orders {orders})")
+
+
 def _motion(space, profiles: _Profiles, waits, leaders,
             threshold: float | None = None) -> tuple[WaitCurve, CurveClearance]:
     """The waits' motion and its certificate, decided against ``threshold`` [m].
 
     The threshold is the margin and the buffer by default; decided to 1e-10 m.
     """
-    orders = "/".join(str(r + 1) for r in leaders)
-    curve = WaitCurve(profiles.solos, tuple(profiles.rest_t), tuple(map(tuple, waits)),
-                      f"waits at rest points (orders {orders})")
+    curve = _curve(profiles, waits, leaders)
     if threshold is None:
         threshold = space.safety_margin + CERTIFIED_BUFFER
     return curve, clearance_along(space, curve, tolerance=CERTIFICATE_TOLERANCE,
@@ -326,7 +331,7 @@ def _tightened(space, profiles: _Profiles, motion, proven_waits, leaders):
     clearance of the actual motion, to 1e-6 s or half a buffer of clearance: the map's cell
     slack left in the narrowed schedule goes, as for the least delay.
     """
-    curve, cl, waits = motion
+    _, cl, waits = motion
     if proven_waits is None:
         return motion
     waits = tuple(np.array(w, dtype=float) for w in waits)
@@ -348,8 +353,7 @@ def _tightened(space, profiles: _Profiles, motion, proven_waits, leaders):
         bracket.narrow(search, CERTIFIED_BUFFER, DELAY_TOLERANCE,
                        accept=0.5 * CERTIFIED_BUFFER)
         waits, cl = search.schedule(bracket.hi), bracket.hi_clearance
-    curve, _ = _motion(space, profiles, waits, leaders)
-    return curve, cl, waits
+    return _curve(profiles, waits, leaders), cl, waits
 
 
 def mixed_orders(space, cmap, solos: tuple[SoloMotion, SoloMotion]) -> MixedOrders:
