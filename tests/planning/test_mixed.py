@@ -170,3 +170,31 @@ def test_clusters_of_the_bound_are_connected_in_collision(multi):
                 assert space.distance(s1, s2).distance.max() <= dmap.safety_margin
                 checked += 1
     assert checked > 100
+
+
+def test_a_robot_arriving_at_its_corner_is_before_it_to_the_last_bit(multi):
+    """Near a stop s(t) is flat: rounded, it reaches the corner before the robot does.
+
+    The instants just before the arrival must still see s below the corner (the path's piece
+    the robot is on, with its tangent), else the approach's s̈ meets the next piece's tangent
+    and the motion is slowed down for a torque it never needs (a 31% slower motion on one
+    scene). Checked on the 64 floating-point σ before every arrival at a corner.
+    """
+    for scene, solos in multi:
+        rest = _rest_times(solos)
+        curve = WaitCurve(solos, rest, tuple((0.0,) * (len(r) + 1) for r in rest), "waits")
+        T = curve.makespan
+        for r in (0, 1):
+            corners = solos[r].trajectory.solution.sigma[
+                np.searchsorted(solos[r].trajectory.t, rest[r])]
+            for tau, corner in zip(rest[r], corners, strict=True):
+                sigma = np.array([tau / T])
+                before = []
+                for _ in range(64):
+                    sigma = np.nextafter(sigma, -np.inf)
+                    before.append(sigma[0])
+                s = (curve.evaluate(np.array(before)).s1,
+                     curve.evaluate(np.array(before)).s2)[r]
+                assert np.all(s < corner), (scene.label, r, corner, s.max())
+        assert exact_trajectory(scene.scenario, curve).solution.info.time_stretch \
+            == pytest.approx(1.0, abs=1e-6), scene.label

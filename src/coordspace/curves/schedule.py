@@ -126,6 +126,12 @@ class WaitCurve:
         k = np.clip(np.searchsorted(self._knots(r), sigma, side="right") - 1, 0, len(tk) - 2)
         inside = np.clip(local, 0.0, tk[-1])
         s, v, a, _ = sol.state_at(inside, stage=k)
+        # inside its stage's [σ_k, σ_k+1): near a stop s(t) is flat and rounds onto the
+        # stage's end before the robot gets there; at a corner the path's next piece, with
+        # its other tangent, would be seen with this stage's s̈ (the stage end itself, σ at a
+        # knot, is the next stage's start)
+        lo = sol.sigma[k]
+        s = np.clip(s, lo, np.maximum(lo, np.nextafter(sol.sigma[k + 1], -np.inf)))
         done = local >= tk[-1]
         still = resting | done
         s = np.where(done, 1.0, s)

@@ -182,7 +182,7 @@ class _Profiles:
         sol = self.solos[robot].trajectory.solution
         for _ in range(3):
             sigma, speed, _, _ = sol.state_at(t)
-            moving = speed > 1e-6 * max(float(np.max(speed)), 1e-300)
+            moving = speed > 1e-6 * max(float(np.max(speed, initial=0.0)), 1e-300)
             step = np.where(moving, (sigma - s) / np.where(moving, speed, 1.0), 0.0)
             t = np.clip(t - step, 0.0, ts[-1])
         return t
