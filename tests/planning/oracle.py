@@ -375,8 +375,11 @@ def _free_table(space: CoordinationSpace, lat: tuple[RobotLattice, RobotLattice]
 # ----------------------------------------------------------------------- joint search
 @nb.njit(cache=True)
 def _joint_search(p1, s1, m1, h1, pos1, start1, goal1, p2, s2, m2, h2, pos2, start2, goal2,
-                  free, n_max, visited):  # pragma: no cover
-    """BFS over joint states i1 * S2 + i2; returns (steps, visited count, path of joint states)."""
+                  free, n_max, visited, max_visited):  # pragma: no cover
+    """BFS over joint states i1 * S2 + i2: (steps, visited count, the joint states' path).
+
+    Steps −1: no motion within ``n_max`` steps; −2: more than ``max_visited`` states.
+    """
     n2 = len(h2)
     layer = np.empty(1, np.int64)
     layer[0] = start1 * n2 + start2
@@ -424,10 +427,12 @@ def _joint_search(p1, s1, m1, h1, pos1, start1, goal1, p2, s2, m2, h2, pos2, sta
                     if y == goal:
                         found = size - 1
         count += size
+        if count > max_visited:
+            return -2, count, np.empty(0, np.int64)
         n += 1
-        layer = nxt[:size]
+        layer = nxt[:size].copy()
         layers.append(layer)
-        parents.append(par[:size])
+        parents.append(par[:size].copy())
         if found >= 0:
             trail = np.empty(n + 1, np.int64)
             k = found
@@ -449,7 +454,9 @@ def oracle(scenario, dt: float, levels: int = 12, upper: float | None = None,
         upper: An upper bound of the lattice makespan [s] (e.g. 1.3 × a known feasible
             makespan), for pruning; joint states that cannot reach the goal by then are
             dropped. None: no bound (exact but slower).
-        memory_bytes: Cap on the visited bitset's size; above it a ValueError is raised.
+        memory_bytes: Cap on the memory of the search [bytes]: the visited bitset and the
+            collision table are estimated before the search (ValueError if over), the
+            layers kept for the motion (16 bytes a visited state) are counted during it.
 
     Returns:
         The :class:`OracleResult`.
@@ -474,7 +481,11 @@ def oracle(scenario, dt: float, levels: int = 12, upper: float | None = None,
     a, b = lat
     steps, count, trail = _joint_search(
         a.succ_ptr, a.succ, a.succ_mid, a.h, a.pos, a.start, a.goal,
-        b.succ_ptr, b.succ, b.succ_mid, b.h, b.pos, b.start, b.goal, free, n_max, visited)
+        b.succ_ptr, b.succ, b.succ_mid, b.h, b.pos, b.start, b.goal, free, n_max, visited,
+        int((memory_bytes - joint / 8 - quarter) // 16))
+    if steps == -2:
+        raise ValueError(f"the search visited over {count} joint states, more than "
+                         f"{memory_bytes:.3g} bytes hold; give a tighter upper bound")
     if steps < 0:
         raise ValueError(f"no lattice motion within {upper} s ({count} joint states visited)")
     i1, i2 = trail // b.n_states, trail % b.n_states

@@ -81,6 +81,13 @@ def test_solo_lattice_converges_to_the_exact_solo_optimum(scenes, name, robot):
     assert gaps[-1] < 0.15, gaps
 
 
+def test_oracle_refuses_a_search_over_its_memory_cap(scenes):
+    with pytest.raises(ValueError, match="exceeds"):
+        oracle(scenes["demo"], DT, 50, memory_bytes=1e6)
+    with pytest.raises(ValueError, match="visited over"):
+        oracle(scenes["demo"], DT, 25, memory_bytes=5e6)
+
+
 def _check_motion(sc, res) -> None:
     """The oracle's motion runs from rest at 0 to rest at 1, clear at its samples."""
     assert res.s[:, 0].tolist() == [0.0, 0.0] and res.s[:, -1].tolist() == [1.0, 1.0]
