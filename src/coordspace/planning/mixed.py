@@ -49,6 +49,7 @@ from coordspace.planning.delay import (
     Bracket,
 )
 from coordspace.planning.precedence import ChainGraph, precedence_edges
+from coordspace.planning.profiles import ArrivalProfiles, cell_points
 from coordspace.planning.relaxation import relaxation_bounds
 from coordspace.planning.solo import SoloMotion
 
@@ -60,8 +61,6 @@ MAX_COMPONENTS = 8
 #: Assignments whose motion is built and certified: those whose cells' waits are the fastest
 #: (the narrowing moves each towards the proven points' waits by less than a cell).
 MAX_MOTIONS = 4
-#: Time samples of each solo motion for t*_r(s).
-PROFILE_SAMPLES = 20001
 #: Bisection steps between the proven points' waits and the cells' waits.
 NARROWING_STEPS = 12
 
@@ -151,53 +150,7 @@ class MixedOrders:
         return min(found, key=lambda a: a.makespan) if found else None
 
 
-class _Profiles:
-    """Each robot's solo arrival time t*_r(s) and its rest points."""
-
-    def __init__(self, solos: tuple[SoloMotion, SoloMotion]):
-        self.solos = solos
-        self.s, self.t, self.rest_s, self.rest_t = [], [], [], []
-        for solo in solos:
-            tr = solo.trajectory
-            t = np.unique(np.concatenate((np.linspace(0.0, tr.duration, PROFILE_SAMPLES),
-                                          tr.t)))
-            s = tr.solution.state_at(t)[0]
-            self.s.append(np.maximum.accumulate(s))
-            self.t.append(t)
-            stops = np.asarray(tr.system.stops, dtype=float)
-            k = np.searchsorted(tr.solution.sigma, stops)
-            self.rest_s.append(tr.solution.sigma[k])
-            self.rest_t.append(tr.t[k])
-        self.optimum = tuple(solo.optimum for solo in solos)
-
-    def arrival(self, robot: int, s: np.ndarray) -> np.ndarray:
-        """t*_r(s) [s], the time the solo motion is at s.
-
-        Interpolated on the dense samples, then three Newton steps on σ(t) − s where the
-        solo is not near rest (to ~1e-12 s there; near a stop, within a sample step).
-        """
-        s = np.asarray(s, dtype=float)
-        ts, ss = self.t[robot], self.s[robot]
-        t = np.interp(s, ss, ts)
-        sol = self.solos[robot].trajectory.solution
-        for _ in range(3):
-            sigma, speed, _, _ = sol.state_at(t)
-            moving = speed > 1e-6 * max(float(np.max(speed, initial=0.0)), 1e-300)
-            step = np.where(moving, (sigma - s) / np.where(moving, speed, 1.0), 0.0)
-            t = np.clip(t - step, 0.0, ts[-1])
-        return t
-
-    def rest_index(self, robot: int, s: np.ndarray, inclusive: bool) -> np.ndarray:
-        """Index of the last rest point (0: the start) before s, or at s if ``inclusive``.
-
-        -1 where there is none (s = 0, not inclusive).
-        """
-        points = np.concatenate(([0.0], self.rest_s[robot]))
-        side = "right" if inclusive else "left"
-        return np.searchsorted(points, s, side=side) - 1
-
-
-def _rest_waits(points_by_component, leaders, profiles: _Profiles):
+def _rest_waits(points_by_component, leaders, profiles: ArrivalProfiles):
     """Least waits at rest points keeping every component's points in the leaders' order."""
     sizes = (len(profiles.rest_s[0]) + 1, len(profiles.rest_s[1]) + 1)
     graph = ChainGraph(sizes)
@@ -221,22 +174,6 @@ def _rest_waits(points_by_component, leaders, profiles: _Profiles):
     return tuple(np.maximum(w, 0.0) for w in out)
 
 
-def _cell_points(cmap) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Per map component (largest first): its cells' corners (a1, b0) and (a0, b1).
-
-    Robot 1 first at a cell [a0, a1] × [b0, b1]: robot 1 must leave a1 before robot 2
-    reaches b0; robot 2 first: robot 2 must leave b1 before robot 1 reaches a0.
-    """
-    dmap, cert = cmap.distance_map, cmap.certificate
-    labels, _ = ndimage.label(cert.status != FREE, structure=np.ones((3, 3), dtype=int))
-    out = []
-    for comp in cmap.components:
-        i, j = np.nonzero(labels == comp.label)
-        out.append((np.column_stack((dmap.s1[i + 1], dmap.s2[j])),
-                    np.column_stack((dmap.s1[i], dmap.s2[j + 1]))))
-    return out
-
-
 def _proven_points(cmap) -> list[np.ndarray]:
     """Per map component: the grid points of its cells that the map proves colliding."""
     dmap, cert = cmap.distance_map, cmap.certificate
@@ -254,14 +191,14 @@ def _proven_points(cmap) -> list[np.ndarray]:
     return out
 
 
-def _curve(profiles: _Profiles, waits, leaders) -> WaitCurve:
+def _curve(profiles: ArrivalProfiles, waits, leaders) -> WaitCurve:
     """The motion of these waits at the rest points."""
     orders = "/".join(str(r + 1) for r in leaders)
     return WaitCurve(profiles.solos, tuple(profiles.rest_t), tuple(map(tuple, waits)),
                      f"waits at rest points (orders {orders})")
 
 
-def _motion(space, profiles: _Profiles, waits, leaders,
+def _motion(space, profiles: ArrivalProfiles, waits, leaders,
             threshold: float | None = None) -> tuple[WaitCurve, CurveClearance]:
     """The waits' motion and its certificate, decided against ``threshold`` [m].
 
@@ -274,7 +211,7 @@ def _motion(space, profiles: _Profiles, waits, leaders,
                                   margin=threshold)
 
 
-def _narrowed(space, profiles: _Profiles, cell_waits, proven_waits, leaders):
+def _narrowed(space, profiles: ArrivalProfiles, cell_waits, proven_waits, leaders):
     """Waits between the proven points' and the cells', certified clear, and their motion.
 
     The closest to the proven points' waits that is certified clear by the buffer (the
@@ -303,7 +240,7 @@ def _narrowed(space, profiles: _Profiles, cell_waits, proven_waits, leaders):
 class _WaitSearch:
     """One wait of a schedule as the parameter of a :class:`~.delay.Bracket` search."""
 
-    def __init__(self, space, profiles: _Profiles, waits, robot: int, index: int, leaders):
+    def __init__(self, space, profiles: ArrivalProfiles, waits, robot: int, index: int, leaders):
         self.space, self.profiles, self.leaders = space, profiles, leaders
         self.waits, self.robot, self.index = waits, robot, index
         self.margin = space.safety_margin
@@ -324,7 +261,7 @@ class _WaitSearch:
         return ("collides" if cl.sampled_minimum <= threshold else "undecided"), cl
 
 
-def _tightened(space, profiles: _Profiles, motion, proven_waits, leaders):
+def _tightened(space, profiles: ArrivalProfiles, motion, proven_waits, leaders):
     """Each wait lowered towards the proven points' as far as the certificate allows.
 
     One wait at a time (the larger differences first), by false position on the certified
@@ -368,12 +305,12 @@ def mixed_orders(space, cmap, solos: tuple[SoloMotion, SoloMotion]) -> MixedOrde
         cmap: Its map (components of the cells not certified free, proven points).
         solos: Both robots' solo time-optimal motions.
     """
-    profiles = _Profiles(solos)
+    profiles = ArrivalProfiles(solos)
     bounds, clusters, owners = relaxation_bounds(cmap, profiles)
     count = len(cmap.components)
     if count > MAX_COMPONENTS:
         return MixedOrders((), bounds, clusters, owners)
-    cells, proven = _cell_points(cmap), _proven_points(cmap)
+    cells, proven = cell_points(cmap), _proven_points(cmap)
     feasible = []  # (makespan of the cells' waits, leaders, the waits)
     for leaders in itertools.product((0, 1), repeat=count):
         points = [first if lead == 0 else second

@@ -40,10 +40,11 @@ from coordspace.exceptions import (
     PlanningError,
 )
 from coordspace.planning.baselines import diagram_path, smooth_monotone
+from coordspace.planning.coupled import TRIGGER_GAP, coupled_motion
 from coordspace.planning.delay import LeastDelay, least_delay
 from coordspace.planning.mixed import MixedOrders, mixed_orders
 from coordspace.planning.motion import MotionCurve, exact_trajectory
-from coordspace.planning.result import ComparisonRow, PlanCandidate, PlanResult
+from coordspace.planning.result import ComparisonRow, PlanCandidate, PlanResult, optimum_bound
 from coordspace.planning.solo import solo_motions
 from coordspace.scenario import Scenario
 from coordspace.timing import CoordinationCurve, Trajectory, time_scale
@@ -228,6 +229,32 @@ def _mixed_candidates(scenario: Scenario, mixed: MixedOrders) -> list[PlanCandid
     return out
 
 
+def _coupled_candidate(cands: _Candidates, cmap, solos, upper: float) -> PlanCandidate:
+    """The coupled search's motion (:mod:`.coupled`), certified and time-scaled along itself.
+
+    Raises:
+        PlanningError: The search found no motion faster than ``upper``, or it collides.
+    """
+    found = coupled_motion(cands.scenario, cmap, solos, upper)
+    if found.curve is None:
+        raise PlanningError("coupled search", found.note)
+    return cands.along("coupled search", found.curve,
+                       f"coupled search, {found.curve.steps} steps of "
+                       f"{found.dt * 1000:.3g} ms, re-timed")
+
+
+def _coupled(cands: _Candidates, cmap, solos, bound: float, tried: list) -> list:
+    """The coupled search's candidate, where the best one is far above ``bound``.
+
+    Searched where the fastest candidate lies above ``bound`` by more than
+    :data:`~.coupled.TRIGGER_GAP` (a robot may have to yield inside a piece of its path).
+    """
+    upper = min((c.makespan for c in tried if c.feasible), default=math.inf)
+    if upper <= bound * (1 + TRIGGER_GAP):
+        return []
+    return [_timed("coupled search", lambda: _coupled_candidate(cands, cmap, solos, upper))]
+
+
 def _fastest_audited(tried: list[PlanCandidate]) -> PlanCandidate:
     """The fastest feasible candidate whose trajectory passes the continuous-time audit.
 
@@ -302,6 +329,10 @@ def plan(
         report(0.8, "mixed orders")
         mixed = mixed_orders(cmap.space, cmap, solos)
         tried += _mixed_candidates(scenario, mixed)
+        report(0.9, "coupled search")
+        coupled = _coupled(cands, cmap, solos, optimum_bound(t_lb, orders, mixed, 2), tried)
+        baselines += coupled
+        tried += [c for c in coupled if c.trajectory is not None]
     best = _fastest_audited(tried)
     trajectory = _final_trajectory(scenario, best, gridpoints)
     total = time.perf_counter() - t_start

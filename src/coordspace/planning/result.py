@@ -12,7 +12,7 @@ from coordspace.planning.delay import LeastDelay
 from coordspace.planning.mixed import MixedOrders
 from coordspace.timing import CoordinationCurve, Trajectory
 
-__all__ = ["ComparisonRow", "PlanCandidate", "PlanResult"]
+__all__ = ["ComparisonRow", "PlanCandidate", "PlanResult", "optimum_bound", "pure_bounds"]
 
 
 @dataclass(frozen=True)
@@ -112,13 +112,8 @@ class PlanResult:
         (:meth:`~coordspace.planning.mixed.MixedOrders.lower_bound`), the pure ones
         tightened by the least delays'. Never below T_lb = max(T1*, T2*).
         """
-        pure = self._pure_bounds()
-        if self.mixed is not None:
-            bound = self.mixed.lower_bound(pure)
-            return self.lower_bound if math.isnan(bound) else max(self.lower_bound, bound)
-        if len(self.coordination_map.components) != 1 or 0.0 in pure:
-            return self.lower_bound
-        return max(self.lower_bound, min(pure))
+        return optimum_bound(self.lower_bound, self.orders, self.mixed,
+                             len(self.coordination_map.components))
 
     @property
     def gap(self) -> float:
@@ -149,15 +144,7 @@ class PlanResult:
 
     def _pure_bounds(self) -> tuple[float, float]:
         """Each pure order's proven bound (inf: impossible; 0: no claim)."""
-        out = []
-        for order in self.orders:
-            if isinstance(order, LeastDelay):
-                out.append(order.lower_bound)
-            elif isinstance(order, DelayError) and not order.certified:
-                out.append(math.inf)
-            else:
-                out.append(0.0)
-        return out[0], out[1]
+        return pure_bounds(self.orders)
 
     def _class_bound(self, cand: PlanCandidate) -> float:
         if cand is self.best:
@@ -233,3 +220,35 @@ class PlanResult:
             elif isinstance(order, DelayError):
                 lines.append(f"robot {leader + 1} first: {order}")
         return "\n".join(lines)
+
+
+def pure_bounds(orders) -> tuple[float, float]:
+    """Each pure order's proven bound [s] (inf: shown impossible; 0: no claim)."""
+    out = []
+    for order in orders:
+        if isinstance(order, LeastDelay):
+            out.append(order.lower_bound)
+        elif isinstance(order, DelayError) and not order.certified:
+            out.append(math.inf)
+        else:
+            out.append(0.0)
+    return out[0], out[1]
+
+
+def optimum_bound(lower_bound: float, orders, mixed: MixedOrders | None,
+                  components: int) -> float:
+    """The best proven lower bound [s] (:attr:`PlanResult.optimum_bound`).
+
+    Args:
+        lower_bound: T_lb = max(T1*, T2*) [s].
+        orders: Per pure order its :class:`LeastDelay` or :class:`DelayError` (or None).
+        mixed: The mixed-order analysis (None with fewer than two components).
+        components: Number of collision components of the map.
+    """
+    pure = pure_bounds(orders)
+    if mixed is not None:
+        bound = mixed.lower_bound(pure)
+        return lower_bound if math.isnan(bound) else max(lower_bound, bound)
+    if components != 1 or 0.0 in pure:
+        return lower_bound
+    return max(lower_bound, min(pure))
