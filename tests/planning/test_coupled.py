@@ -164,3 +164,20 @@ def test_arrival_of_no_points_is_no_times():
     profiles = ArrivalProfiles(solo_motions(load_scenario(demo_scenario_path())))
     assert profiles.arrival(0, np.empty(0)).shape == (0,)
     assert math.isfinite(float(profiles.arrival(1, np.array([0.5]))[0]))
+
+
+def test_a_corridor_one_grid_straddles_is_found_on_another():
+    """Seed 3082 ("multi", an S): robot 1 waits at its corner while robot 2 passes, in a
+    corridor narrower than a cell. The 150-point map cannot decide, nor the 600 and 1200
+    ones (their cells straddle it); the 200-point one certifies it."""
+    from coordspace.cspace import map_coordination_space, require_monotone_path
+    from coordspace.exceptions import NoCoordinationError
+
+    scenario = load_scenario(SCENES / "corridor_s.yaml")
+    cmap = map_coordination_space(scenario, resolution=150)
+    with pytest.raises(NoCoordinationError) as info:
+        require_monotone_path(cmap.space, cmap.distance_map, cmap.certificate)
+    assert not info.value.decided
+    result = plan(scenario)
+    assert result.best.trajectory.audit().passed
+    assert result.best.makespan >= result.optimum_bound * (1 - 1e-9)

@@ -79,20 +79,24 @@ def _decided_map(scenario: Scenario, resolution: int, budget: Budget):
     """The map at ``resolution``, or a finer one where it cannot decide.
 
     A map too coarse to decide whether a monotone collision-free curve exists would make a
-    deadlock a guess: the resolution is raised ×4 (within the budget, at most 1200) until
-    the map decides.
+    deadlock a guess: the resolution is raised (×4/3, ×2, ×8/3, ×4, ×8, within the budget, at
+    most 1200) until the map decides. The steps between the powers of two move the cell
+    boundaries: a corridor narrower than a cell (a robot waiting at a corner while the other
+    passes) may be certified by one grid and straddled by the cells of a finer one.
     """
-    while True:
-        cmap = map_coordination_space(scenario, resolution=resolution, budget=budget)
+    largest = min(largest_map_resolution(budget), 1200)
+    finer = {min(round(resolution * f), largest) for f in (4 / 3, 2, 8 / 3, 4, 8)}
+    tries = [resolution, *sorted(finer - {resolution})]
+    for k, res in enumerate(tries):
+        cmap = map_coordination_space(scenario, resolution=res, budget=budget)
         try:
             require_monotone_path(cmap.space, cmap.distance_map, cmap.certificate)
             return cmap
         except NoCoordinationError as exc:
-            finer = min(4 * resolution, largest_map_resolution(budget), 1200)
-            if exc.decided or finer <= resolution:
+            if exc.decided or k + 1 == len(tries) or tries[k + 1] <= res:
                 raise
-            logger.info("the %d-point map cannot decide; trying %d", resolution, finer)
-            resolution = finer
+            logger.info("the %d-point map cannot decide; trying %d", res, tries[k + 1])
+    raise AssertionError("unreachable")  # pragma: no cover
 
 
 def _fast_method(scenario: Scenario) -> str:
