@@ -8,6 +8,7 @@ timing, planning, the coordination space, io or drawing.
 - :class:`SoloCurve`: one robot moves, the other stays;
 - :class:`MotionCurve`: both robots on their solo optima, with start times;
 - :class:`WaitCurve`: both robots on their solo optima, waiting at their rest points;
+- :class:`StepCurve`: both robots at constant acceleration over equal time steps;
 - :class:`FunctionCurve`: any function σ ↦ (s1, s2), derivatives by finite differences;
 - :func:`as_curve`: expression text, (K, 2) points or a function as a :class:`Curve`.
 """
@@ -19,6 +20,7 @@ from coordspace.curves.motion import MotionCurve
 from coordspace.curves.protocol import Curve, CurveSample
 from coordspace.curves.schedule import WaitCurve
 from coordspace.curves.solo import SoloCurve
+from coordspace.curves.steps import StepCurve
 
 __all__ = [
     "CoordinationCurve",
@@ -28,6 +30,7 @@ __all__ = [
     "FunctionCurve",
     "MotionCurve",
     "SoloCurve",
+    "StepCurve",
     "WaitCurve",
     "as_curve",
     "parse_expression",
