@@ -2,7 +2,12 @@
 
 These value objects sit at the level of robots and paths, so that every higher layer
 (coordination space, timing, planning) can take a :class:`Scenario`; :mod:`coordspace.io`
-reads them from YAML files.
+reads them from YAML files. A scenario is planar (two :class:`~coordspace.robots.PlanarArm`
+along 2-D paths) or 3-D (two arms from URDF, :class:`~coordspace.robots.urdf.UrdfArm`, along
+3-D tool paths with orientation, :class:`~coordspace.paths.path3d.Path3D`); each task's
+:attr:`RobotTask.joint_path` is an :class:`~coordspace.paths.joint.ArmPath` either way (the
+robot interface the pipeline uses). The map, the time scaling and the planner take planar
+scenarios only for now (:meth:`Scenario.require_planar`).
 """
 
 from __future__ import annotations
@@ -31,6 +36,9 @@ class RobotTask:
         singularity_tolerance: Smallest admissible |sin θ2| along the path.
         blended: The record of the corner blends that made ``path`` (``blended.path`` is
             ``path``), or None when the corners are not blended.
+        start: 3-D arms only: where the inverse kinematics along the path starts, joint
+            angles (n,) [rad] or branch flags ({"shoulder": "left", "elbow": "up",
+            "wrist": "noflip"}); None for planar arms (their elbow is the arm's).
     """
 
     arm: PlanarArm
@@ -38,6 +46,7 @@ class RobotTask:
     path_speed_limit: float | None = None
     singularity_tolerance: float = SINGULARITY_TOLERANCE
     blended: BlendedPath | None = None
+    start: object = None
     _joint_path: list = field(default_factory=list, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -55,10 +64,22 @@ class RobotTask:
         return self.arm.name
 
     @property
+    def planar(self) -> bool:
+        """Whether the arm is planar (else an arm from URDF along a 3-D path)."""
+        return isinstance(self.arm, PlanarArm)
+
+    @property
     def joint_path(self) -> JointPath:
         """The joint path θ(s) (built and validated on first use)."""
         if not self._joint_path:
-            self._joint_path.append(JointPath(self.arm, self.path, self.singularity_tolerance))
+            if self.planar:
+                self._joint_path.append(JointPath(self.arm, self.path,
+                                                  self.singularity_tolerance))
+            else:
+                from coordspace.paths.joint3d import UrdfArmPath
+
+                self._joint_path.append(UrdfArmPath(self.arm, self.path, self.start,
+                                                    self.singularity_tolerance))
         return self._joint_path[0]
 
 
@@ -110,6 +131,26 @@ class Scenario:
             raise ModelError("safety_margin", self.safety_margin, "must be ≥ 0 [m]")
         if robots[0].name == robots[1].name:
             raise ModelError("robots[1].name", robots[1].name, "must differ from robot 1's name")
+        if robots[0].planar != robots[1].planar:
+            raise ModelError("robots[1]", "planar" if robots[1].planar else "a URDF arm",
+                             "must be of the same kind as robot 1 (both planar or both "
+                             "arms from URDF)")
+
+    @property
+    def dimension(self) -> int:
+        """2 for planar arms, 3 for arms from URDF."""
+        return 2 if self.robots[0].planar else 3
+
+    def require_planar(self, what: str) -> None:
+        """Refuse a 3-D scenario where only planar arms are supported yet.
+
+        Raises:
+            ModelError: The scenario's arms come from URDF.
+        """
+        if self.dimension != 2:
+            raise ModelError("robots", "arms from URDF (3-D)",
+                             f"are validated and summarised by `coordspace check`; {what} "
+                             "takes planar arms only in this version")
 
     @property
     def arms(self) -> tuple[PlanarArm, PlanarArm]:

@@ -184,6 +184,7 @@ class CoordinationSpace:
     """
 
     def __init__(self, scenario: Scenario):
+        scenario.require_planar("the coordination space")
         self.scenario = scenario
         self.paths = scenario.joint_paths
         self.radii = tuple(np.ascontiguousarray(a.radii, dtype=float) for a in scenario.arms)

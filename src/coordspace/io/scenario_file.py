@@ -8,11 +8,9 @@ e.g. ``robots[1].links[0].mass: must be > 0 [kg], got -2.0``. Unknown keys are e
 
 from __future__ import annotations
 
-import difflib
 import math
 from importlib import resources
 from pathlib import Path
-from typing import Any
 
 from coordspace.defaults import GRIDPOINTS
 from coordspace.exceptions import (
@@ -23,8 +21,8 @@ from coordspace.exceptions import (
     ScenarioError,
     SingularityError,
     UnreachableError,
-    short_repr,
 )
+from coordspace.io.fields import MAX_NAME_LENGTH, FieldReader, key_text
 from coordspace.io.yaml_safe import MAX_ALIAS_NODES, MAX_FILE_BYTES, MAX_NODES, read_yaml_file
 from coordspace.paths.blends import Blend, BlendedPath, blend_corners
 from coordspace.paths.cartesian import CartesianPath
@@ -53,86 +51,8 @@ _LINK_KEYS = ("length", "mass", "com", "inertia", "radius")
 _PATH_KEYS = ("waypoints", "start", "moves", "blend_radius")
 _COORD_KEYS = ("curve", "method", "gridpoints", "start_speed", "end_speed")
 _METHODS = ("auto", "reachability", "integration", "dynamic_programming")
-_MISSING = object()
-
-
-#: Longest accepted name (of the scenario, of a robot) [characters].
-MAX_NAME_LENGTH = 100
 #: Largest accepted coordination.gridpoints.
 MAX_GRIDPOINTS = 10_000_000
-
-
-class _Reader:
-    """Reads fields of one mapping, tracking the field path for error messages."""
-
-    def __init__(self, data: object, where: str, allowed: tuple[str, ...], source: str | None):
-        self.where, self.source = where, source
-        if not isinstance(data, dict):
-            raise self.error(where or "scenario", data, "must be a mapping of keys to values")
-        self.data = data
-        for key in data:
-            if key not in allowed:
-                name = _key_text(key)
-                close = difflib.get_close_matches(name, allowed, n=1, cutoff=0.6)
-                hint = f"; did you mean {close[0]!r}?" if close else ""
-                field = self.path(name)
-                raise ScenarioError(
-                    field, key, "unknown key", source,
-                    message=f"{field}: unknown key{hint} (valid keys: {', '.join(allowed)})",
-                )
-
-    def path(self, key: str) -> str:
-        return f"{self.where}.{key}" if self.where else key
-
-    def error(self, field: str, value: object, expected: str) -> ScenarioError:
-        return ScenarioError(field, value, expected, self.source)
-
-    def get(self, key: str, default: object = _MISSING) -> Any:
-        if key in self.data and self.data[key] is not None:
-            return self.data[key]
-        if default is _MISSING:
-            raise ScenarioError(self.path(key), None, "missing", self.source,
-                                message=f"{self.path(key)}: required field is missing")
-        return default
-
-    def number(self, key: str, default: object = _MISSING, *, low: float | None = None,
-               strict: bool = False, high: float | None = None) -> float:
-        value = self.get(key, default)
-        if value is default and default is not _MISSING:
-            return value  # type: ignore[return-value]
-        if (isinstance(value, bool) or not isinstance(value, (int, float))
-                or not math.isfinite(value)):
-            raise self.error(self.path(key), value, "must be a finite number")
-        if low is not None and (value <= low if strict else value < low):
-            raise self.error(self.path(key), value, f"must be {'>' if strict else '≥'} {low:g}")
-        if high is not None and value >= high:
-            raise self.error(self.path(key), value, f"must be < {high:g}")
-        return float(value)
-
-    def text(self, key: str, default: object = _MISSING) -> Any:
-        value = self.get(key, default)
-        if value is not default and not isinstance(value, str):
-            raise self.error(self.path(key), value, "must be a string")
-        return value
-
-    def name(self, key: str, default: str) -> str:
-        value = self.text(key, default)
-        if not value.strip() or len(value) > MAX_NAME_LENGTH or not value.isprintable():
-            raise self.error(self.path(key), value, f"must be a name of 1 to {MAX_NAME_LENGTH} "
-                             "printable characters, on one line")
-        return value
-
-    def sequence(self, key: str, default: object = _MISSING) -> Any:
-        value = self.get(key, default)
-        if value is not default and not isinstance(value, list):
-            raise self.error(self.path(key), value, "must be a list")
-        return value
-
-
-def _key_text(key: object) -> str:
-    """A mapping key as it appears in a field path (a long one cut short)."""
-    text = key if isinstance(key, str) else short_repr(key)
-    return text if len(text) <= 40 else text[:39] + "…"
 
 
 def _point(value: object, field: str, source: str | None) -> tuple[float, float]:
@@ -148,7 +68,7 @@ def _model_error(exc: ModelError, prefix: str, source: str | None) -> ScenarioEr
     return ScenarioError(f"{prefix}.{exc.field}", exc.value, exc.expected, source)
 
 
-def _blend_radius(r: _Reader) -> float:
+def _blend_radius(r: FieldReader) -> float:
     """``path.blend_radius`` [m]: a finite number ≥ 0 (0, the default, keeps the corners)."""
     field, value = r.path("blend_radius"), r.get("blend_radius", 0.0)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -163,7 +83,7 @@ def _blend_radius(r: _Reader) -> float:
 def _read_path(data: object, where: str,
                source: str | None) -> tuple[CartesianPath, BlendedPath | None]:
     """The path (blended when ``blend_radius`` > 0) and the record of its blends, if any."""
-    r = _Reader(data, where, _PATH_KEYS, source)
+    r = FieldReader(data, where, _PATH_KEYS, source)
     path = _read_plain_path(r, where, source)
     radius = _blend_radius(r)
     if radius == 0.0:
@@ -198,7 +118,7 @@ def _in_blend(exc: UnreachableError | SingularityError, blended: BlendedPath | N
             f"[{blend.s_start:.6g}, {blend.s_end:.6g}]; use a smaller blend_radius")
 
 
-def _read_plain_path(r: _Reader, where: str, source: str | None) -> CartesianPath:
+def _read_plain_path(r: FieldReader, where: str, source: str | None) -> CartesianPath:
     data = r.data
     has_wp, has_moves = "waypoints" in r.data, "moves" in r.data
     if has_wp == has_moves:
@@ -230,11 +150,11 @@ def _read_plain_path(r: _Reader, where: str, source: str | None) -> CartesianPat
             if kind == "line":
                 moves.append(("line", _point(arg, f"{field}.line", source)))
             elif kind == "arc":
-                a = _Reader(arg, f"{field}.arc", ("via", "to"), source)
+                a = FieldReader(arg, f"{field}.arc", ("via", "to"), source)
                 moves.append(("arc", _point(a.get("via"), a.path("via"), source),
                               _point(a.get("to"), a.path("to"), source)))
             else:
-                raise ScenarioError(f"{field}.{_key_text(kind)}", kind,
+                raise ScenarioError(f"{field}.{key_text(kind)}", kind,
                                     "must be 'line' or 'arc'", source)
         if not moves:
             raise r.error(r.path("moves"), [], "must list at least one move")
@@ -246,14 +166,14 @@ def _read_plain_path(r: _Reader, where: str, source: str | None) -> CartesianPat
 def _read_robot(data: object, i: int, gravity: float, tolerance: float,
                 source: str | None) -> RobotTask:
     where = f"robots[{i}]"
-    r = _Reader(data, where, _ROBOT_KEYS, source)
+    r = FieldReader(data, where, _ROBOT_KEYS, source)
     name = r.name("name", f"robot {i + 1}")
     raw_links = r.sequence("links")
     if not raw_links:
         raise r.error(r.path("links"), raw_links, "must list at least one link")
     links = []
     for j, raw in enumerate(raw_links):
-        lr = _Reader(raw, f"{where}.links[{j}]", _LINK_KEYS, source)
+        lr = FieldReader(raw, f"{where}.links[{j}]", _LINK_KEYS, source)
         kwargs = {"length": lr.number("length", low=0, strict=True),
                   "mass": lr.number("mass", low=0, strict=True)}
         for key in ("com", "inertia", "radius"):
@@ -312,7 +232,7 @@ def scenario_from_dict(data: object, source: str | None = None) -> Scenario:
         ScenarioError: A field is missing, unknown or invalid.
         UnreachableError, SingularityError, JointLimitError: A path is not feasible for its arm.
     """
-    r = _Reader(data, "", _TOP_KEYS, source)
+    r = FieldReader(data, "", _TOP_KEYS, source)
     gravity = r.number("gravity", 0.0, low=0)
     margin = r.number("safety_margin", 0.0, low=0)
     tolerance = r.number("singularity_tolerance", SINGULARITY_TOLERANCE, low=0, high=1)
@@ -326,7 +246,7 @@ def scenario_from_dict(data: object, source: str | None = None) -> Scenario:
     if r.data.get("coordination") == "auto":
         pass  # the planner chooses the curve (also the default without a curve)
     elif "coordination" in r.data and r.data["coordination"] is not None:
-        c = _Reader(r.data["coordination"], "coordination", _COORD_KEYS, source)
+        c = FieldReader(r.data["coordination"], "coordination", _COORD_KEYS, source)
         curve = c.text("curve", None)
         if curve == "auto":
             curve = None

@@ -178,6 +178,7 @@ class CoupledSystem:
                              message="a function σ ↦ (s1, s2) has finite-difference "
                              "derivatives only; time scaling needs exact ones: give an "
                              "expression of s1, (K, 2) points or a CoordinationCurve spline")
+        scenario.require_planar("time scaling")
         self.scenario = scenario
         self.curve = curve
         self.paths = scenario.joint_paths
