@@ -66,13 +66,14 @@ def load_capsules(path: str | Path) -> tuple[Capsule, ...]:
     return capsules_from_records(records, path.name)
 
 
-def load_model(name: str, **overrides: object) -> UrdfArm:
+def load_model(name: str, /, **overrides: object) -> UrdfArm:
     """A bundled model as a :class:`UrdfArm`, with its capsules from the sidecar.
 
     Args:
         name: A name of :func:`bundled_models`.
         **overrides: Keyword arguments of :class:`UrdfArm` (``base``, ``gravity``,
-            ``torque_limits``, ``joint_velocity_limits``, ``name``, ``capsules``, ...).
+            ``torque_limits``, ``joint_velocity_limits``, ``name`` (the robot's name, default
+            the model name), ``capsules`` (replacing the sidecar's), ...).
 
     Returns:
         The arm; its ``name`` defaults to the model name.
