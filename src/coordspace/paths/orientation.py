@@ -129,25 +129,22 @@ def rotation_to_quaternion(rotation: object) -> np.ndarray:
     """
     r = np.asarray(rotation, dtype=float)
     single = r.ndim == 2
-    r = r.reshape(-1, 3, 3)
-    tr = np.trace(r, axis1=1, axis2=2)
-    diag = np.stack((r[:, 0, 0], r[:, 1, 1], r[:, 2, 2]), axis=1)
-    choice = np.argmax(np.concatenate((diag, tr[:, None]), axis=1), axis=1)
-    q = np.empty((len(r), 4))
-    for i in range(len(r)):
-        m, c = r[i], choice[i]
-        if c == 3:
-            w = 0.5 * math.sqrt(max(1.0 + tr[i], 0.0))
-            f = 0.25 / w
-            q[i] = ((m[2, 1] - m[1, 2]) * f, (m[0, 2] - m[2, 0]) * f, (m[1, 0] - m[0, 1]) * f, w)
-            continue
-        j, k = (c + 1) % 3, (c + 2) % 3
-        v = np.empty(3)
-        v[c] = 0.5 * math.sqrt(max(1.0 + m[c, c] - m[j, j] - m[k, k], 0.0))
-        f = 0.25 / v[c]
-        v[j] = (m[j, c] + m[c, j]) * f
-        v[k] = (m[k, c] + m[c, k]) * f
-        q[i] = (*v, (m[k, j] - m[j, k]) * f)
+    m = r.reshape(-1, 3, 3)
+    m00, m11, m22 = m[:, 0, 0], m[:, 1, 1], m[:, 2, 2]
+    # the largest of 4w², 4x², 4y², 4z² (less one) is the one to take the root of
+    big = np.stack((m00 + m11 + m22, m00 - m11 - m22, m11 - m00 - m22, m22 - m00 - m11), axis=1)
+    case = np.argmax(big, axis=1)
+    root = 0.5 * np.sqrt(np.maximum(1.0 + big[np.arange(len(m)), case], 0.0))
+    f = 0.25 / root
+    sums = (m[:, 2, 1] - m[:, 1, 2], m[:, 0, 2] - m[:, 2, 0], m[:, 1, 0] - m[:, 0, 1])
+    pairs = (m[:, 0, 1] + m[:, 1, 0], m[:, 0, 2] + m[:, 2, 0], m[:, 1, 2] + m[:, 2, 1])
+    forms = np.array([  # (x, y, z, w) for each case
+        (sums[0] * f, sums[1] * f, sums[2] * f, root),
+        (root, pairs[0] * f, pairs[1] * f, sums[0] * f),
+        (pairs[0] * f, root, pairs[2] * f, sums[1] * f),
+        (pairs[1] * f, pairs[2] * f, root, sums[2] * f),
+    ])  # shape (4, 4, N)
+    q = forms[case, :, np.arange(len(m))]
     q *= np.where(q[:, 3] < 0, -1.0, 1.0)[:, None]
     q /= np.linalg.norm(q, axis=1)[:, None]
     return q[0] if single else q
