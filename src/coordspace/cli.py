@@ -53,6 +53,13 @@ def _cmd_check(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_models(args: argparse.Namespace) -> int:
+    from coordspace.io.summary import models_summary
+
+    print(models_summary())
+    return 0
+
+
 def _cmd_map(args: argparse.Namespace) -> int:
     import matplotlib
 
@@ -239,6 +246,10 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                        help="show the traceback of an internal error")
     check.set_defaults(func=_cmd_check)
+    models = sub.add_parser("models", help="list the bundled robot models and their URDF files")
+    models.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                        help="show the traceback of an internal error")
+    models.set_defaults(func=_cmd_models)
     cmap = sub.add_parser("map", help="map the coordination space of a scenario")
     cmap.add_argument("scenario", help="scenario file (YAML)")
     cmap.add_argument("-o", "--output", default="coordspace-map",

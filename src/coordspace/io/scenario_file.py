@@ -3,7 +3,8 @@
 Every error is a :class:`~coordspace.exceptions.ScenarioError` (or one of the path errors,
 prefixed with the field) that names the field path and the bad value and says what is valid,
 e.g. ``robots[1].links[0].mass: must be > 0 [kg], got -2.0``. Unknown keys are errors, with a
-"did you mean" where a valid key is close. See ``data/two_scara.yaml`` for the schema.
+"did you mean" where a valid key is close. See ``data/two_scara.yaml`` for the schema of
+planar robots, :mod:`coordspace.io.scenario3d` for arms from URDF along 3-D tool paths.
 """
 
 from __future__ import annotations
@@ -221,6 +222,11 @@ def _read_robot(data: object, i: int, gravity: float, tolerance: float,
     return task
 
 
+def _is_3d(robots: list) -> bool:
+    """Whether a robots list names arms from URDF (``model`` or ``urdf``)."""
+    return any(isinstance(r, dict) and ("model" in r or "urdf" in r) for r in robots)
+
+
 def scenario_from_dict(data: object, source: str | None = None) -> Scenario:
     """Build a validated scenario from parsed YAML data.
 
@@ -235,11 +241,24 @@ def scenario_from_dict(data: object, source: str | None = None) -> Scenario:
     r = FieldReader(data, "", _TOP_KEYS, source)
     gravity = r.number("gravity", 0.0, low=0)
     margin = r.number("safety_margin", 0.0, low=0)
-    tolerance = r.number("singularity_tolerance", SINGULARITY_TOLERANCE, low=0, high=1)
     robots = r.sequence("robots")
     if len(robots) != 2:
         raise r.error("robots", f"{len(robots)} robots", "must list exactly two robots")
-    tasks = tuple(_read_robot(raw, i, gravity, tolerance, source) for i, raw in enumerate(robots))
+    if _is_3d(robots):  # arms from URDF along 3-D tool paths (pinocchio: imported here)
+        from coordspace.io.scenario3d import SINGULARITY_TOLERANCE_3D, read_robot3d
+
+        kinds = [_is_3d([raw]) for raw in robots]
+        if kinds[0] != kinds[1]:
+            raise r.error("robots[1]", "a URDF arm" if kinds[1] else "a planar arm",
+                          "must be of the same kind as robots[0] (both planar: links; both "
+                          "from URDF: model or urdf)")
+        tolerance = r.number("singularity_tolerance", SINGULARITY_TOLERANCE_3D, low=0)
+        tasks = tuple(read_robot3d(raw, i, gravity, tolerance, source)
+                      for i, raw in enumerate(robots))
+    else:
+        tolerance = r.number("singularity_tolerance", SINGULARITY_TOLERANCE, low=0, high=1)
+        tasks = tuple(_read_robot(raw, i, gravity, tolerance, source)
+                      for i, raw in enumerate(robots))
     if tasks[0].name == tasks[1].name:
         raise r.error("robots[1].name", tasks[1].name, "must differ from robots[0].name")
     coord = Coordination()

@@ -9,7 +9,8 @@ import numpy as np
 from coordspace.paths.blends import Blend, BlendedPath
 from coordspace.scenario import RobotTask, Scenario
 
-__all__ = ["blend_summary", "robot_summary", "scenario_summary"]
+__all__ = ["blend_summary", "models_summary", "robot3d_summary", "robot_summary",
+           "scenario_summary"]
 
 
 def _fmt_s(values: np.ndarray) -> str:
@@ -77,12 +78,74 @@ def robot_summary(index: int, task: RobotTask) -> list[str]:
     return lines
 
 
+def _reach(arm) -> float:
+    """An upper bound of the tool's distance from the first joint [m].
+
+    The lengths of the chain's joint placements after the first, and the TCP frame's.
+    """
+    model = arm.model
+    links = sum(float(np.linalg.norm(model.jointPlacements[j].translation))
+                for j in range(2, model.njoints))
+    tcp = model.frames[model.getFrameId(arm.tcp_frame)]
+    return links + float(np.linalg.norm(tcp.placement.translation))
+
+
+def robot3d_summary(index: int, task: RobotTask) -> list[str]:
+    """Lines describing one arm from URDF and its 3-D tool path."""
+    arm, jp, path = task.arm, task.joint_path, task.path
+    xyz = arm.base[:3, 3]
+    shoulder = arm.base[:3, :3] @ arm.model.jointPlacements[1].translation + xyz
+    far = float(np.max(np.linalg.norm(path.evaluate(np.linspace(0.0, 1.0, 2001)).position
+                                      - shoulder, axis=1)))
+    reach = _reach(arm)
+    margin, s_margin = jp.singularity_margin
+    lines = [
+        f"robot {index + 1} ({arm.name}): {arm.n_joints} joints from {arm.urdf_path.name}, "
+        f"tool frame {arm.tcp_frame}, base ({xyz[0]:g}, {xyz[1]:g}, {xyz[2]:g}) m",
+        f"  path: {len(path.pieces)} piece(s), length {path.length:.4f} m, corners at "
+        f"s = {_fmt_s(jp.corners)}",
+        f"  reach: the path comes within {far:.4f} m of the first joint, the chain reaches "
+        f"at most {reach:.4f} m (margin {reach - far:.4f} m)",
+        f"  singularity margin: smallest singular value of the Jacobian {margin:.4g} at "
+        f"s = {s_margin:.4f} (tolerance {task.singularity_tolerance:g})",
+    ]
+    ranges = jp.joint_ranges()
+    for j, (lo, hi) in enumerate(ranges):
+        lim = arm.joint_limits[j] if arm.joint_limits is not None else None
+        bounds = "" if lim is None else f", limits [{lim[0]:.4f}, {lim[1]:.4f}] rad"
+        lines.append(f"  joint {j + 1} ({arm.joint_names[j]}) range: [{lo:.4f}, {hi:.4f}] rad "
+                     f"([{math.degrees(lo):.1f}°, {math.degrees(hi):.1f}°]){bounds}")
+    lines.append(f"  capsules: {len(arm.capsules)}")
+    for c in arm.capsules:
+        a, b = (", ".join(f"{v:g}" for v in p) for p in (c.a, c.b))
+        lines.append(f"    {c.frame}: ({a}) to ({b}) m, radius {c.radius:g} m")
+    if task.path_speed_limit is not None:
+        lines.append(f"  path speed limit: {task.path_speed_limit:g} m/s")
+    return lines
+
+
 def scenario_summary(scenario: Scenario) -> str:
     """The summary of a scenario, one robot after the other."""
+    down = "−y" if scenario.dimension == 2 else "−z"
     lines = [
-        f"scenario: {scenario.name}",
-        f"  gravity {scenario.gravity:g} m/s², safety margin {scenario.safety_margin:g} m",
+        f"scenario: {scenario.name} ({'planar' if scenario.dimension == 2 else '3-D'} arms)",
+        f"  gravity {scenario.gravity:g} m/s² along {down}, safety margin "
+        f"{scenario.safety_margin:g} m",
     ]
     for i, task in enumerate(scenario.robots):
-        lines += robot_summary(i, task)
+        lines += robot_summary(i, task) if task.planar else robot3d_summary(i, task)
+    return "\n".join(lines)
+
+
+def models_summary() -> str:
+    """The bundled robot models (``coordspace models``): name, joints, limits, URDF file."""
+    from coordspace.robots.models import bundled_models, load_model, model_path
+
+    lines = ["bundled robot models (use `model: NAME` in a scenario file):"]
+    for name in bundled_models():
+        arm = load_model(name)
+        torque = ", ".join(f"{v:g}" for v in arm.torque_upper)
+        lines += [f"  {name}: {arm.n_joints} revolute joints, tool frame {arm.tcp_frame}, "
+                  f"{len(arm.capsules)} capsules, torque limits [{torque}] N m",
+                  f"    {model_path(name)}"]
     return "\n".join(lines)
