@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from coordspace.exceptions import PathError
@@ -233,6 +235,43 @@ def test_fillets_are_tangent_and_in_the_plane_of_their_lines(radius):
         assert point_line_distance(arc.center, p, b) == pytest.approx(arc.radius, rel=1e-12)
 
 
+coordinate = st.floats(-2.0, 2.0, allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(st.tuples(coordinate, coordinate, coordinate), min_size=3, max_size=7),
+       st.floats(1e-3, 5.0))
+def test_fillets_take_at_most_half_of_each_line(points, radius):
+    pts = np.array(points)
+    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    assume(np.all(seg > 1e-3))
+    u = np.diff(pts, axis=0) / seg[:, None]
+    turns = np.arctan2(np.linalg.norm(np.cross(u[:-1], u[1:]), axis=1),
+                       np.einsum("ij,ij->i", u[:-1], u[1:]))
+    assume(np.all((turns > 1e-6) & (turns < math.pi - 1e-6)))
+    path = Path3D.from_waypoints(pts, blend_radius=radius)
+    arcs = blended_arcs(path)
+    assert len(arcs) == len(pts) - 2 and path.corners.size == 0
+    for (k, arc), corner in zip(arcs, range(1, len(pts) - 1), strict=True):
+        before = np.linalg.norm(arc.start - pts[corner])
+        after = np.linalg.norm(arc.end - pts[corner])
+        assert before == pytest.approx(after, rel=1e-9, abs=1e-15)  # symmetric
+        assert before <= seg[corner - 1] / 2 * (1 + 1e-12)
+        assert after <= seg[corner] / 2 * (1 + 1e-12)
+        assert arc.radius <= radius * (1 + 1e-12)
+        t = arc.radius * math.tan(turns[corner - 1] / 2)
+        assert before == pytest.approx(t, rel=1e-9, abs=1e-15)  # tangent at t from the corner
+        unclipped = radius * math.tan(turns[corner - 1] / 2) <= min(seg[corner - 1:corner + 1]) / 2
+        if unclipped and arc.radius != radius:  # only the sliver rule may clip it then
+            assert arc.radius >= radius * (1 - 3e-3)
+        if k > 0:
+            np.testing.assert_allclose(arc.start_tangent, path.pieces[k - 1].end_tangent,
+                                       atol=1e-12)
+        np.testing.assert_allclose(path.pieces[k + 1].start_tangent, arc.end_tangent, atol=1e-12)
+    sample = path.evaluate(np.linspace(0, 1, 301))
+    np.testing.assert_allclose(np.linalg.norm(sample.first, axis=1), path.length, rtol=1e-12)
+
+
 def test_fillet_radius_and_clipping_to_half_of_each_line():
     # corner of 90° between a line of 1 m and one of 0.2 m: t ≤ 0.1 m, r_eff = t / tan(45°)
     pts = [[0, 0, 0], [1, 0, 0], [1, 0.2, 0.0]]
@@ -327,6 +366,14 @@ def test_bad_start_and_s():
 def test_pieces_must_join():
     with pytest.raises(PathError, match=r"pieces\[1\]: must start where pieces\[0\] ends"):
         Path3D((Line3D((0, 0, 0), (1, 0, 0)), Line3D((1, 0, 0.1), (2, 0, 0))))
+
+
+def test_knot_lengths_must_increase_over_the_path():
+    pieces = (Line3D((0, 0, 0), (1, 0, 0)), Line3D((1, 0, 0), (1, 1, 0)))
+    assert Path3D(pieces, knot_lengths=(0.0, 0.5, 2.0)).waypoint_s.tolist() == [0, 0.25, 1]
+    for bad in ((0.0, 2.0, 1.0), (0.0, 0.5, 3.0), (0.0, float("nan"), 2.0), (1.0,)):
+        with pytest.raises(PathError, match=r"knot_lengths: must increase from 0 to the length"):
+            Path3D(pieces, knot_lengths=bad)
 
 
 def test_orientation_must_have_one_rotation_per_waypoint():

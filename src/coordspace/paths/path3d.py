@@ -364,6 +364,11 @@ class Path3D:
         cum = self._data["cum"]
         knots = (np.asarray(self.knot_lengths, dtype=float) / cum[-1]
                  if self.knot_lengths is not None else cum / cum[-1])
+        if (knots.ndim != 1 or len(knots) < 2 or not np.all(np.isfinite(knots))
+                or np.any(np.diff(knots) <= 0) or abs(knots[0]) > 1e-9
+                or abs(knots[-1] - 1) > 1e-9):
+            raise PathError(f"knot_lengths: must increase from 0 to the length "
+                            f"{cum[-1]:.6g} m, got {short_repr(self.knot_lengths)}")
         knots[0], knots[-1] = 0.0, 1.0
         self._data["knots"] = knots
         self._data["profile"] = orientation.bind(knots)
