@@ -106,6 +106,39 @@ def test_single_configuration_drops_the_leading_axis(ur5e):
     np.testing.assert_array_equal(ur5e.tcp_jacobian(q[0]), ur5e.tcp_jacobian(q)[0])
 
 
+def test_six_configurations_are_six_rows_not_one_jacobian(ur5e):
+    """(6, 6) input is six configurations: each row equals the single-configuration call."""
+    rng = np.random.default_rng(30)
+    q, dq = configs(rng, 6), rng.uniform(-2, 2, (6, 6))
+    bias, jac = ur5e.tcp_jdot_qdot(q, dq), ur5e.tcp_jacobian(q)
+    for i in range(6):
+        np.testing.assert_allclose(bias[i], ur5e.tcp_jdot_qdot(q[i], dq[i]), atol=1e-13)
+        np.testing.assert_allclose(jac[i], ur5e.tcp_jacobian(q[i]), atol=1e-13)
+
+
+def test_frame_pose_of_a_link_follows_the_dh_frames(ur5e):
+    """upper_arm_link's frame is DH frame 1 turned by θ2 about its z axis."""
+    q = configs(np.random.default_rng(31), 10)
+    pose = ur5e.frame_pose(q, "upper_arm_link")
+    world = base_matrix(BASE)
+    for i, qi in enumerate(q):
+        frame = world @ dh_frames(qi)[1] @ rot_z(qi[1])
+        np.testing.assert_allclose(pose.position[i], frame[:3, 3], atol=1e-12)
+        np.testing.assert_allclose(pose.rotation[i], frame[:3, :3], atol=1e-12)
+    with pytest.raises(ModelError, match=r"ur5e\.frame: must be a frame of the URDF"):
+        ur5e.frame_pose(q, "hand")
+
+
+def test_an_arm_pickles_as_its_arguments(ur5e):
+    import pickle
+
+    copy = pickle.loads(pickle.dumps(ur5e))
+    assert copy.name == ur5e.name and copy.capsules == ur5e.capsules
+    np.testing.assert_array_equal(copy.base, ur5e.base)
+    q = configs(np.random.default_rng(32), 3)
+    np.testing.assert_array_equal(copy.inverse_dynamics(q, q, q), ur5e.inverse_dynamics(q, q, q))
+
+
 def _angular_difference(r_plus, r_minus, h):
     """ω from the rotation's central difference: skew part of (R+ − R−)/(2h) Rᵀ."""
     r_mid = (r_plus + r_minus) / 2

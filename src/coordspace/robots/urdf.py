@@ -188,6 +188,9 @@ class UrdfArm:
         viscous_friction: Per joint [N m s/rad] (τ += b q̇); zeros by default.
         coulomb_friction: Per joint [N m] (τ += c sign(q̇)); zeros by default.
         capsules: Collision capsules fixed in frames of the model.
+
+    The methods share one pinocchio ``Data`` per arm: do not call one arm from several
+    threads at once. An arm pickles as its constructor's arguments (processes are fine).
     """
 
     def __init__(
@@ -229,6 +232,14 @@ class UrdfArm:
             ModelError: A missing or malformed file, a refused joint type, a model that is not
                 one serial chain ending at the TCP, an unknown frame, a bad limit.
         """
+        set_ = object.__setattr__
+        set_(self, "_arguments", dict(
+            name=name, tcp_frame=tcp_frame, base=base, gravity=gravity,
+            torque_limits=torque_limits, joint_limits=joint_limits,
+            joint_velocity_limits=joint_velocity_limits,
+            joint_acceleration_limits=joint_acceleration_limits, no_load_speeds=no_load_speeds,
+            viscous_friction=viscous_friction, coulomb_friction=coulomb_friction,
+            capsules=tuple(capsules) if isinstance(capsules, Sequence) else capsules))
         path = Path(urdf)
         if not path.is_file():
             raise ModelError("urdf", str(urdf), "must be an existing URDF file")
@@ -237,7 +248,6 @@ class UrdfArm:
             name = robot
         if not isinstance(name, str) or not name:
             raise ModelError("name", name, "must be a non-empty string")
-        set_ = object.__setattr__
         set_(self, "name", name)
         set_(self, "urdf_path", path)
         try:
@@ -281,11 +291,14 @@ class UrdfArm:
             0.0 if coulomb_friction is None else coulomb_friction, n,
             f"{name}.coulomb_friction"))
         self._set_capsules(capsules)
-        set_(self, "_frozen", True)
 
     # ----------------------------------------------------------------- construction
     def __setattr__(self, key: str, value: object) -> None:
         raise AttributeError(f"UrdfArm is read-only: cannot set {key!r}")
+
+    def __reduce__(self) -> tuple:
+        """Pickle as the constructor's arguments (the URDF is read again on loading)."""
+        return _rebuild, (str(self.urdf_path), self._arguments)
 
     def __repr__(self) -> str:
         return (f"UrdfArm(name={self.name!r}, urdf={str(self.urdf_path)!r}, "
@@ -395,16 +408,14 @@ class UrdfArm:
         return self.model.getFrameId(frame)
 
     def _to_world(self, vec6: np.ndarray) -> np.ndarray:
-        """Rotate [linear; angular] blocks (..., 6, k) or (..., 6) from base to world axes."""
+        """Rotate [linear; angular] rows (N, 6) from base to world axes."""
         rot = self.base[:3, :3]
-        out = np.empty_like(vec6)
-        if vec6.ndim >= 2 and vec6.shape[-2] == 6:
-            out[..., :3, :] = rot @ vec6[..., :3, :]
-            out[..., 3:, :] = rot @ vec6[..., 3:, :]
-        else:
-            out[..., :3] = vec6[..., :3] @ rot.T
-            out[..., 3:] = vec6[..., 3:] @ rot.T
-        return out
+        return np.concatenate((vec6[:, :3] @ rot.T, vec6[:, 3:] @ rot.T), axis=1)
+
+    def _jacobian_to_world(self, jac: np.ndarray) -> np.ndarray:
+        """Rotate [linear; angular] blocks of Jacobians (N, 6, n) from base to world axes."""
+        rot = self.base[:3, :3]
+        return np.concatenate((rot @ jac[:, :3], rot @ jac[:, 3:]), axis=1)
 
     # ----------------------------------------------------------------- kinematics
     def frame_pose(self, q: np.ndarray, frame: str | None = None) -> TcpPose:
@@ -445,7 +456,7 @@ class UrdfArm:
         for i, qi in enumerate(q2):
             out[i] = pin.computeFrameJacobian(self.model, self._data, qi, self._tcp_id,
                                               pin.LOCAL_WORLD_ALIGNED)
-        out = self._to_world(out)
+        out = self._jacobian_to_world(out)
         return out[0] if single else out
 
     def tcp_jdot_qdot(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
@@ -581,3 +592,8 @@ class UrdfArm:
         if single:
             return a[0], b[0], c[0]
         return a, b, c
+
+
+def _rebuild(urdf: str, arguments: dict) -> UrdfArm:
+    """Unpickle a :class:`UrdfArm` (see ``UrdfArm.__reduce__``)."""
+    return UrdfArm(urdf, **arguments)
