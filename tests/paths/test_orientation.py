@@ -176,6 +176,18 @@ def test_a_jump_of_omega_is_a_corner_even_on_a_straight_line():
     assert steady.corners.size == 0
 
 
+def test_knots_at_junctions_are_the_junctions():
+    pts = np.cumsum(np.random.default_rng(8).uniform(0.1, 1.0, (9, 3)), axis=0)
+    pts[4] = 0.5 * (pts[3] + pts[5])  # a collinear waypoint, kept on a blended path
+    rpys = random_rpys(np.random.default_rng(9), 9) * 0.3
+    for radius in (0.0, 0.05):
+        path = Path3D.from_waypoints(pts, blend_radius=radius,
+                                     orientation=Orientation.per_waypoint(rpys))
+        gaps = np.diff(path.breakpoints)
+        assert gaps.min() > 1e-6  # no near-duplicate breakpoints
+        assert np.diff(path.corners).min() > 1e-6
+
+
 def test_on_a_fillet_the_waypoint_rotation_is_reached_at_its_nearest_point():
     pts = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 1.0]])
     rpys = [[0, 0, 0], [0.6, 0, 0], [0.6, 0.2, 0.4]]

@@ -370,6 +370,13 @@ class Path3D:
             raise PathError(f"knot_lengths: must increase from 0 to the length "
                             f"{cum[-1]:.6g} m, got {short_repr(self.knot_lengths)}")
         knots[0], knots[-1] = 0.0, 1.0
+        # a knot at a junction of pieces is that junction, exactly (no near-duplicate breaks)
+        breaks = self._data["breaks"]
+        near = np.clip(np.searchsorted(breaks, knots), 1, len(breaks) - 1)
+        near = np.where(np.abs(breaks[near - 1] - knots) < np.abs(breaks[near] - knots),
+                        near - 1, near)
+        snap = np.abs(breaks[near] - knots) <= 1e-12
+        knots[snap] = breaks[near[snap]]
         self._data["knots"] = knots
         self._data["profile"] = orientation.bind(knots)
 
