@@ -63,6 +63,16 @@ def test_ur5e_centres_of_mass_are_the_published_ones_in_the_dh_frames():
         np.testing.assert_allclose(arm.model.inertias[j + 1].lever, expected, atol=1e-12)
 
 
+def test_the_bundled_inertias_are_physical():
+    """Every link's rotational inertia is positive definite and obeys the triangle inequality."""
+    for name in bundled_models():
+        arm = load_model(name)
+        for j in range(1, arm.n_joints + 1):
+            moments = np.linalg.eigvalsh(arm.model.inertias[j].inertia)
+            assert moments.min() > 0
+            assert moments[0] + moments[1] >= moments[2] * (1 - 1e-12)
+
+
 def test_ur5e_capsules_come_from_the_sidecar():
     arm = load_model("ur5e")
     assert len(arm.capsules) == len(load_capsules(capsules_path("ur5e"))) >= 6

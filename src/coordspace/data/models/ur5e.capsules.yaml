@@ -7,7 +7,8 @@
 # (0.06 m for the size-3 joints and upper arm, 0.05 m for the forearm, 0.045 m for the
 # size-1 wrist joints) are estimated from the UR5e dimension drawing and cover the housings.
 # The DH model omits the real lateral offsets of the upper arm (+0.138 m along the shoulder
-# axis) and the forearm (0.138 - 0.131 = 0.007 m); the capsules put them back.
+# axis) and the forearm (0.007 m); the capsules put them back (offsets "measured from model"
+# in Universal Robots' ROS 2 description, config/ur5e/physical_parameters.yaml).
 # Self-collision is out of scope: only robot-versus-robot distance uses these capsules.
 - {link: base_link,      a: [0.0, 0.0, 0.0],     b: [0.0, 0.0, 0.09],      radius: 0.075}
 - {link: shoulder_link,  a: [0.0, 0.0, 0.09],    b: [0.0, 0.0, 0.1625],    radius: 0.06}

@@ -22,21 +22,21 @@
   Each <inertial> origin below is DH frame i's pose in link frame i composed with that
   centre of mass: xyz = (a_i, 0, d_i) + Rx(alpha_i) com_i, rpy = (alpha_i, 0, 0), so the
   inertia tensor is expressed along DH frame i's axes.
-  Inertia tensors: NOT published by UR on that page. APPROXIMATION (ours): each link a uniform
-  solid cylinder about its centre of mass, of the link's mass, axis along a DH-frame axis:
-      link 1: axis y1 (vertical), r 0.06 m, length 0.15 m
-      link 2: axis x2 (along the upper arm), r 0.06 m, length 0.425 m
-      link 3: axis x3 (along the forearm), r 0.05 m, length 0.3922 m
-      link 4, 5: axis z, r 0.045 m, length 0.12 m;   link 6: axis z, r 0.0375 m, length 0.0345 m
-  (I_axis = m r^2 / 2, I_transverse = m (3 r^2 + L^2) / 12), in the spirit of the cylinder
-  approximation of ROS-Industrial's legacy ur_description; good for planning, not for
-  identification-grade torque prediction.
+  Inertia tensors: NOT published by UR on that page. We use those of Universal Robots' ROS 2
+  description (github.com/UniversalRobots/Universal_Robots_ROS2_Description,
+  config/ur5e/physical_parameters.yaml, "tensor"), about the centre of mass, along the axes
+  of its inertial frames (rpy = (alpha_i, 0, 0), as here). That description's link frames
+  differ from this file's by translations along the joint axes only (its centres of mass
+  are this file's shifted by d_i), so its tensors apply here unchanged. They are CAD-derived
+  values, not identified ones.
 
-  Limits. Torque: 150 N m for joints 1-3 (UR size-3 joints) and 28 N m for joints 4-6
-  (size-1 joints), the UR5e values of Universal Robots' ur_description joint_limits.yaml.
-  Speed: the UR5e data sheet (Universal Robots, "UR5e technical specifications") gives
-  180 deg/s for every joint (base, shoulder, elbow, wrists 1-3) = pi rad/s; the 360 deg/s
-  wrists of the CB3 UR5 do not apply to the e-Series. Joint ranges: +-360 deg = +-2 pi rad.
+  Limits, as in the same description's config/ur5e/joint_limits.yaml, whose sources are
+  Universal Robots, "e-Series User Manual, UR5e" (version 5.8) and UR's support article
+  "Max. joint torques": torque 150 N m for joints 1-3 (size-3 joints) and 28 N m for joints
+  4-6 (size-1 joints); speed 180 deg/s = pi rad/s for EVERY joint (the UR5e data sheet's
+  joint speeds; the 360 deg/s wrists of the CB3 UR5 do not apply to the e-Series); ranges
+  +-360 deg = +-2 pi rad (the description halves the elbow's to +-pi for MoveIt; we keep the
+  data sheet's +-2 pi).
 -->
 <robot name="ur5e">
   <link name="base_link"/>
@@ -52,7 +52,7 @@
     <inertial>
       <origin xyz="0 -0.00193 0.13689" rpy="1.5707963267948966 0 0"/>
       <mass value="3.761"/>
-      <inertia ixx="0.010436775" ixy="0" ixz="0" iyy="0.0067698" iyz="0" izz="0.010436775"/>
+      <inertia ixx="0.00700210" ixy="0.00000073" ixz="-0.00001053" iyy="0.00648091" iyz="0.00049994" izz="0.00657286"/>
     </inertial>
   </link>
 
@@ -67,7 +67,7 @@
     <inertial>
       <origin xyz="-0.2125 0 0.11336" rpy="0 0 0"/>
       <mass value="8.058"/>
-      <inertia ixx="0.0145044" ixy="0" ixz="0" iyy="0.1285418875" iyz="0" izz="0.1285418875"/>
+      <inertia ixx="0.01505885" ixy="-0.00005400" ixz="0.00000563" iyy="0.33388086" iyz="-0.00000181" izz="0.33247207"/>
     </inertial>
   </link>
 
@@ -82,7 +82,7 @@
     <inertial>
       <origin xyz="-0.2422 0 0.0265" rpy="0 0 0"/>
       <mass value="2.846"/>
-      <inertia ixx="0.0035575" ixy="0" ixz="0" iyy="0.03825992589" iyz="0" izz="0.03825992589"/>
+      <inertia ixx="0.00399632" ixy="-0.00001365" ixz="0.00137272" iyy="0.07879254" iyz="-0.00000660" izz="0.07848510"/>
     </inertial>
   </link>
 
@@ -97,7 +97,7 @@
     <inertial>
       <origin xyz="0 -0.01634 0.1315" rpy="1.5707963267948966 0 0"/>
       <mass value="1.37"/>
-      <inertia ixx="0.0023375625" ixy="0" ixz="0" iyy="0.0023375625" iyz="0" izz="0.001387125"/>
+      <inertia ixx="0.00165491" ixy="-0.00000282" ixz="-0.00000438" iyy="0.00135962" iyz="0.00010157" izz="0.00126279"/>
     </inertial>
   </link>
 
@@ -112,7 +112,7 @@
     <inertial>
       <origin xyz="0 0.01634 0.0979" rpy="-1.5707963267948966 0 0"/>
       <mass value="1.3"/>
-      <inertia ixx="0.002218125" ixy="0" ixz="0" iyy="0.002218125" iyz="0" izz="0.00131625"/>
+      <inertia ixx="0.00135617" ixy="-0.00000274" ixz="0.00000444" iyy="0.00127827" iyz="-0.00005048" izz="0.00096614"/>
     </inertial>
   </link>
 
@@ -127,7 +127,7 @@
     <inertial>
       <origin xyz="0 0 0.098441" rpy="0 0 0"/>
       <mass value="0.365"/>
-      <inertia ixx="0.00016452375" ixy="0" ixz="0" iyy="0.00016452375" iyz="0" izz="0.000256640625"/>
+      <inertia ixx="0.00018694" ixy="0.00000006" ixz="-0.00000017" iyy="0.00018908" iyz="-0.00000092" izz="0.00025756"/>
     </inertial>
   </link>
 
