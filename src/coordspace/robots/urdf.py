@@ -369,10 +369,19 @@ class UrdfArm:
                 raise ModelError(f"{self.name}.capsules[{i}].link", cap.frame,
                                  f"must be a link of the URDF, one of {frames}")
         object.__setattr__(self, "capsules", tuple(capsules))
-        object.__setattr__(self, "_capsule_ids",
-                           tuple(self.model.getFrameId(c.frame) for c in capsules))
-        ends = np.array([[c.a, c.b] for c in capsules], dtype=float).reshape(-1, 2, 3)
-        object.__setattr__(self, "_capsule_ends", _readonly(ends))
+        # each capsule's ends in the frame of the joint that carries it, for one pass per q
+        joints, ends = [], []
+        for cap in capsules:
+            frame = self.model.frames[self.model.getFrameId(cap.frame)]
+            joints.append(frame.parentJoint)
+            ends.append([frame.placement.act(np.asarray(p, dtype=float))
+                         for p in (cap.a, cap.b)])
+        used = sorted(set(joints))
+        object.__setattr__(self, "_capsule_joints", tuple(used))
+        object.__setattr__(self, "_capsule_slots", np.array([used.index(j) for j in joints],
+                                                            dtype=int))
+        object.__setattr__(self, "_capsule_ends",
+                           _readonly(np.array(ends, dtype=float).reshape(-1, 2, 3)))
 
     # ----------------------------------------------------------------- limits
     @property
@@ -485,13 +494,17 @@ class UrdfArm:
         """World end points of every capsule's segment [m], shape (N, C, 2, 3) or (C, 2, 3)."""
         q2, single = self._configs(q)
         model, data = self.model, self._data
-        ends = self._capsule_ends  # (C, 2, 3) in each capsule's frame
-        out = np.empty((len(q2), len(self.capsules), 2, 3))
+        used = self._capsule_joints
+        rot = np.empty((len(q2), len(used), 3, 3))
+        pos = np.empty((len(q2), len(used), 3))
         for i, qi in enumerate(q2):
-            pin.framesForwardKinematics(model, data, qi)
-            for k, fid in enumerate(self._capsule_ids):
-                placement = data.oMf[fid]
-                out[i, k] = ends[k] @ placement.rotation.T + placement.translation
+            pin.forwardKinematics(model, data, qi)
+            for k, joint in enumerate(used):
+                placement = data.oMi[joint]
+                rot[i, k], pos[i, k] = placement.rotation, placement.translation
+        slots = self._capsule_slots
+        out = (np.einsum("ncij,cej->ncei", rot[:, slots], self._capsule_ends)
+               + pos[:, slots, None, :])
         out = out @ self.base[:3, :3].T + self.base[:3, 3]
         return out[0] if single else out
 
