@@ -126,6 +126,10 @@ def _path(data: object, where: str, source: str | None) -> Path3D:
                               "must not be given together with waypoints")
             return Path3D.from_waypoints(p.sequence("waypoints"),
                                          p.number("blend_radius", 0.0, low=0), orientation)
+        if p.get("blend_radius", None) is not None:
+            raise p.error(p.path("blend_radius"), p.data["blend_radius"],
+                          "applies to waypoints only (3-D moves are not blended): give "
+                          "waypoints, or drop blend_radius")
         moves = []
         for k, move in enumerate(p.sequence("moves")):
             m = FieldReader(move, f"{where}.moves[{k}]", ("line", "arc"), source)
