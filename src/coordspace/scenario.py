@@ -149,8 +149,8 @@ class Scenario:
         """
         if self.dimension != 2:
             raise ModelError("robots", "arms from URDF (3-D)",
-                             f"are validated and summarised by `coordspace check`; {what} "
-                             "takes planar arms only in this version")
+                             f"must be planar for {what} in this version (arms from URDF are "
+                             "validated and summarised by `coordspace check`)")
 
     @property
     def arms(self) -> tuple[PlanarArm, PlanarArm]:
