@@ -256,7 +256,30 @@ class PlanarArm:
         """
         return _ik.inverse_kinematics(self, point, self.elbow if elbow is None else elbow)
 
+    @property
+    def capsule_radii(self) -> np.ndarray:
+        """Radius of each link's capsule [m], shape (n,) (the robot interface's name)."""
+        return self.radii
+
+    def capsule_points(self, q: np.ndarray) -> np.ndarray:
+        """End points of every link's capsule in 3-D (z = 0) [m], shape (N, n, 2, 3).
+
+        Link j runs from joint point j to joint point j + 1 (:meth:`forward_kinematics`).
+        """
+        pts = np.asarray(self.forward_kinematics(np.atleast_2d(q)))
+        ends = np.stack((pts[:, :-1], pts[:, 1:]), axis=2)
+        return np.concatenate((ends, np.zeros((*ends.shape[:-1], 1))), axis=-1)
+
     # ----------------------------------------------------------------- dynamics
+    def coefficients(self, q: np.ndarray, dq_ds: np.ndarray, ddq_ds: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(a, b, c) of τ = a s̈ + b ṡ² + c along a path q(s) (no friction), each (N, n).
+
+        See :func:`coordspace.robots.dynamics.coefficients`; the arm's own gravity.
+        """
+        return _dyn.coefficients(self, np.atleast_2d(q), np.atleast_2d(dq_ds),
+                                 np.atleast_2d(ddq_ds), self.gravity)
+
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """Joint-space mass matrix M(q) [kg m²], shape (N, n, n) or (n, n)."""
         return _dyn.mass_matrix(self, q)
