@@ -124,6 +124,8 @@ def test_branch_flags_pick_the_start(flags):
                      singularity_tolerance=1e-3, check_limits=False)
     q0 = jp.q(0.0)
     assert branch_of(UR5E, q0) == flags
+    a, b, residual = dh_frames(arm, UR5E)  # the DH base frame is the arm's base
+    assert residual < 1e-12 and np.allclose(a, bt, atol=1e-12) and np.allclose(b, np.eye(4))
     # the closed form in the base frame has this solution on this branch
     local = np.linalg.solve(bt, np.block([[path.evaluate(0.0).rotation, start[:, None]],
                                           [np.zeros((1, 3)), np.ones((1, 1))]]))
@@ -298,3 +300,25 @@ def test_evaluate_shapes_and_domain(line):
 def test_bad_start(arm, line):
     with pytest.raises(PathError):
         UrdfArmPath(arm, line.path, [0.0, 1.0])
+
+
+def test_branch_flags_need_a_ur_arm():
+    scara = load_model("scara")
+    path = Path3D.from_waypoints([[0.3, 0.1, 0.0], [0.3, 0.2, 0.0]])
+    with pytest.raises(PathError, match="6-axis"):
+        UrdfArmPath(scara, path, LUN)
+
+
+def test_joints_continuous_at_corners_where_their_rates_jump(arm):
+    path = Path3D.from_waypoints([[0.45, -0.30, 0.20], [0.45, 0.10, 0.20], [0.30, 0.25, 0.30]],
+                                 orientation=DOWN)
+    jp = UrdfArmPath(arm, path, LUN)
+    (c,) = jp.corners
+    before, after = jp.evaluate(np.array([c - 1e-9, c + 1e-9])).q
+    assert np.abs(before - after).max() < 1e-6
+    d_before, d_after = jp.evaluate(np.array([np.nextafter(c, 0), c])).dq
+    g = path.evaluate(np.array([np.nextafter(c, 0), c]))
+    jac = arm.tcp_jacobian(jp.q(c))
+    assert np.allclose(jac @ d_before, np.r_[g.first[0], g.omega[0]], atol=1e-9)
+    assert np.allclose(jac @ d_after, np.r_[g.first[1], g.omega[1]], atol=1e-9)
+    assert np.abs(d_before - d_after).max() > 0.1
