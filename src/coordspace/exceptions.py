@@ -6,6 +6,7 @@ that the command-line interface can print it as one line.
 
 from __future__ import annotations
 
+import math
 import reprlib
 from collections.abc import Sequence
 from pathlib import Path
@@ -13,6 +14,7 @@ from pathlib import Path
 __all__ = [
     "AnalyticMethodError",
     "AuditError",
+    "BranchLostError",
     "CoordspaceError",
     "CurveCollisionError",
     "CurveError",
@@ -20,12 +22,14 @@ __all__ = [
     "EndpointCollisionError",
     "FolderError",
     "InfeasibleError",
+    "JacobianSingularityError",
     "JointLimitError",
     "ModelError",
     "NoCoordinationError",
     "PathError",
     "PlanFileError",
     "PlanningError",
+    "PoseUnreachableError",
     "RegionGridError",
     "ResourceLimitError",
     "ScenarioError",
@@ -548,3 +552,92 @@ class SceneError(CoordspaceError):
         why = ", ".join(f"{k} {v}" for k, v in sorted(reasons.items()))
         super().__init__(f"no {kind!r} scene from seed {seed} in {attempts} draws "
                          f"(rejected: {why})")
+
+
+def _flat3(point) -> list:
+    """The three coordinates of a point given as any nested sequence or array."""
+    values = point.tolist() if hasattr(point, "tolist") else list(point)
+    while len(values) == 1 and isinstance(values[0], (list, tuple)):
+        values = list(values[0])
+    if len(values) != 3:
+        raise ValueError(f"a 3-D point needs 3 coordinates, got {values!r}")
+    return values
+
+
+class PoseUnreachableError(UnreachableError):
+    """A 3-D tool pose that an arm (or one branch of it) cannot reach.
+
+    The 3-D counterpart of :class:`~coordspace.exceptions.UnreachableError` (a subclass, so
+    ``except UnreachableError`` catches both); there is no reachable annulus, so ``inner``
+    and ``outer`` are NaN.
+
+    Attributes:
+        robot: Name of the robot.
+        point: The tool position [m], shape (3,).
+        distance: Its distance from the arm's base origin [m].
+        s: Path parameter of the pose, when it lies on a path.
+        reason: Why it is out of reach (which branch, the residual of the Newton iteration...).
+    """
+
+    def __init__(self, robot: str, point: object, distance: float, reason: str,
+                 s: float | None = None):
+        self.robot = robot
+        self.point = tuple(float(v) for v in _flat3(point))
+        self.distance = float(distance)
+        self.inner = self.outer = math.nan
+        self.s = None if s is None else float(s)
+        self.reason = reason
+        at = f" at s = {s:.6g}" if s is not None else ""
+        x, y, z = self.point
+        CoordspaceError.__init__(
+            self, f"{robot}: pose at ({x:.6g}, {y:.6g}, {z:.6g}) m{at} is out of reach "
+            f"({self.distance:.6g} m from the base): {reason}")
+
+
+
+class BranchLostError(PathError):
+    """The continuation of the inverse kinematics along a path jumps (changes branch).
+
+    Attributes:
+        robot: Name of the robot.
+        s: Path parameter where the jump was detected (the end of the grid step).
+        step: The joint step ‖Δq‖∞ taken there [rad].
+        expected: The step the path's θ′ predicts there, ‖½ (θ′_{k−1} + θ′_k) Δs‖∞ [rad].
+    """
+
+    def __init__(self, robot: str, s: float, step: float, expected: float):
+        self.robot = robot
+        self.s = float(s)
+        self.step = float(step)
+        self.expected = float(expected)
+        super().__init__(
+            f"{robot}: the inverse kinematics loses its branch at s = {self.s:.6g}: the joints "
+            f"move by {self.step:.4g} rad in one step of the path where its θ′ predicts "
+            f"{self.expected:.4g} rad (a reorientation faster than the grid resolves, or a "
+            "nearby singularity; slow the path's turn there or start on another branch)")
+
+
+
+class JacobianSingularityError(SingularityError):
+    """A 3-D path comes too close to a singularity: σ_min(J) below the tolerance.
+
+    A :class:`~coordspace.exceptions.SingularityError` whose margin is the smallest singular
+    value of the arm's TCP Jacobian.
+
+    Attributes:
+        robot: Name of the robot.
+        s: Path parameter where σ_min is smallest.
+        margin: The smallest σ_min along the path [m].
+        tolerance: The required minimum [m].
+    """
+
+    def __init__(self, robot: str, s: float, margin: float, tolerance: float):
+        self.robot = robot
+        self.s = float(s)
+        self.margin = float(margin)
+        self.tolerance = float(tolerance)
+        CoordspaceError.__init__(
+            self, f"{robot}: path passes near a singularity: the smallest singular value of "
+            f"the Jacobian is {self.margin:.4g} at s = {self.s:.6g}, must stay ≥ "
+            f"{self.tolerance:.4g} (keep the wrist away from straight (θ5 = 0), the elbow from "
+            "stretched or folded, and the wrist centre off the shoulder axis)")

@@ -102,14 +102,20 @@ def test_each_bad_3d_field_is_named(data, change, match):
     assert re.search(match, _error(data, change)), _error(data, change)
 
 
-def test_an_unreachable_tool_path_names_the_robot_and_s(data):
-    from coordspace.exceptions import UnreachableError
+def test_an_infeasible_tool_path_names_the_field_the_robot_and_s(data):
+    from coordspace.exceptions import SingularityError, UnreachableError
 
     d = copy.deepcopy(data)
-    d["robots"][0]["path"]["waypoints"] = [[0.35, -0.30, 0.20], [1.6, 0.30, 0.20]]
-    with pytest.raises(UnreachableError) as info:
+    d["robots"][0]["path"]["waypoints"] = [[1.6, -0.30, 0.20], [0.35, 0.30, 0.20]]
+    with pytest.raises(UnreachableError) as info:  # the start lies out of reach
         scenario_from_dict(d, "two_ur5e.yaml")
-    assert "robots[0].path" in str(info.value)
+    assert "robots[0].path: left" in str(info.value) and "s = 0" in str(info.value)
+    # stretching out of reach mid-path: the elbow's singularity comes first
+    d["robots"][0]["path"]["waypoints"] = [[0.35, -0.30, 0.20], [1.6, 0.30, 0.20]]
+    with pytest.raises(SingularityError) as info:
+        scenario_from_dict(d, "two_ur5e.yaml")
+    assert "robots[0].path: left" in str(info.value) and "smallest singular value" in str(
+        info.value)
 
 
 def _cli(*args) -> subprocess.CompletedProcess:

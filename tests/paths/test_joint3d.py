@@ -13,7 +13,13 @@ import math
 import numpy as np
 import pytest
 
-from coordspace.exceptions import JointLimitError, PathError, SingularityError, UnreachableError
+from coordspace.exceptions import (
+    JointLimitError,
+    PathError,
+    PoseUnreachableError,
+    SingularityError,
+    UnreachableError,
+)
 from coordspace.paths.joint3d import (
     BranchLostError,
     JacobianSingularityError,
@@ -24,7 +30,7 @@ from coordspace.paths.joint3d import (
 from coordspace.paths.orientation import Orientation, rotation_to_rpy
 from coordspace.paths.path3d import Path3D
 from coordspace.robots.models import load_model
-from coordspace.robots.ur_ik import UR5E, PoseUnreachableError, branch_of, ur_fk, ur_ik
+from coordspace.robots.ur_ik import UR5E, branch_of, ur_fk, ur_ik
 
 DOWN = Orientation.fixed([math.pi, 0.0, 0.0])
 LUN = {"shoulder": "left", "elbow": "up", "wrist": "noflip"}

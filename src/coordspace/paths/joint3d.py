@@ -60,10 +60,15 @@ from typing import Protocol
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from coordspace.exceptions import CoordspaceError, PathError, SingularityError
+from coordspace.exceptions import (
+    BranchLostError,
+    JacobianSingularityError,
+    PathError,
+    PoseUnreachableError,
+)
 from coordspace.paths.joint import ArmPath, JointPathSample
 from coordspace.paths.joint_limits import bisect
-from coordspace.robots.ur_ik import UR5E, URDH, PoseUnreachableError, select_branch, ur_fk
+from coordspace.robots.ur_ik import UR5E, URDH, select_branch, ur_fk
 
 __all__ = [
     "SINGULARITY_TOLERANCE_3D",
@@ -96,53 +101,6 @@ class _Pose(Protocol):
     rotation: np.ndarray
     omega: np.ndarray
     omega_dot: np.ndarray
-
-
-class BranchLostError(PathError):
-    """The continuation of the inverse kinematics along a path jumps (changes branch).
-
-    Attributes:
-        robot: Name of the robot.
-        s: Path parameter where the jump was detected (the end of the grid step).
-        step: The joint step ‖Δq‖∞ taken there [rad].
-        expected: The step the path's θ′ predicts there, ‖½ (θ′_{k−1} + θ′_k) Δs‖∞ [rad].
-    """
-
-    def __init__(self, robot: str, s: float, step: float, expected: float):
-        self.robot = robot
-        self.s = float(s)
-        self.step = float(step)
-        self.expected = float(expected)
-        super().__init__(
-            f"{robot}: the inverse kinematics loses its branch at s = {self.s:.6g}: the joints "
-            f"move by {self.step:.4g} rad in one step of the path where its θ′ predicts "
-            f"{self.expected:.4g} rad (a reorientation faster than the grid resolves, or a "
-            "nearby singularity; slow the path's turn there or start on another branch)")
-
-
-class JacobianSingularityError(SingularityError):
-    """A 3-D path comes too close to a singularity: σ_min(J) below the tolerance.
-
-    A :class:`~coordspace.exceptions.SingularityError` whose margin is the smallest singular
-    value of the arm's TCP Jacobian.
-
-    Attributes:
-        robot: Name of the robot.
-        s: Path parameter where σ_min is smallest.
-        margin: The smallest σ_min along the path [m].
-        tolerance: The required minimum [m].
-    """
-
-    def __init__(self, robot: str, s: float, margin: float, tolerance: float):
-        self.robot = robot
-        self.s = float(s)
-        self.margin = float(margin)
-        self.tolerance = float(tolerance)
-        CoordspaceError.__init__(
-            self, f"{robot}: path passes near a singularity: the smallest singular value of "
-            f"the Jacobian is {self.margin:.4g} at s = {self.s:.6g}, must stay ≥ "
-            f"{self.tolerance:.4g} (keep the wrist away from straight (θ5 = 0), the elbow from "
-            "stretched or folded, and the wrist centre off the shoulder axis)")
 
 
 # ---------------------------------------------------------------------------- kinematics

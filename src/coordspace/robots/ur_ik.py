@@ -40,7 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coordspace.exceptions import CoordspaceError, ModelError, UnreachableError
+from coordspace.exceptions import ModelError, PoseUnreachableError
 
 __all__ = [
     "UR5E",
@@ -62,36 +62,6 @@ _WRIST = {"noflip": 1.0, "flip": -1.0}
 _ALPHA = (math.pi / 2, 0.0, 0.0, math.pi / 2, -math.pi / 2, 0.0)
 #: Slack [-] allowed on |cos| > 1 from rounding before a pose counts as out of reach.
 _COS_SLACK = 1e-12
-
-
-class PoseUnreachableError(UnreachableError):
-    """A 3-D tool pose that an arm (or one branch of it) cannot reach.
-
-    The 3-D counterpart of :class:`~coordspace.exceptions.UnreachableError` (a subclass, so
-    ``except UnreachableError`` catches both); there is no reachable annulus, so ``inner``
-    and ``outer`` are NaN.
-
-    Attributes:
-        robot: Name of the robot.
-        point: The tool position [m], shape (3,).
-        distance: Its distance from the arm's base origin [m].
-        s: Path parameter of the pose, when it lies on a path.
-        reason: Why it is out of reach (which branch, the residual of the Newton iteration...).
-    """
-
-    def __init__(self, robot: str, point: np.ndarray, distance: float, reason: str,
-                 s: float | None = None):
-        self.robot = robot
-        self.point = tuple(float(v) for v in np.asarray(point, dtype=float).reshape(3))
-        self.distance = float(distance)
-        self.inner = self.outer = math.nan
-        self.s = None if s is None else float(s)
-        self.reason = reason
-        at = f" at s = {s:.6g}" if s is not None else ""
-        x, y, z = self.point
-        CoordspaceError.__init__(
-            self, f"{robot}: pose at ({x:.6g}, {y:.6g}, {z:.6g}) m{at} is out of reach "
-            f"({self.distance:.6g} m from the base): {reason}")
 
 
 @dataclass(frozen=True)
