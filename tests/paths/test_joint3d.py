@@ -14,19 +14,16 @@ import numpy as np
 import pytest
 
 from coordspace.exceptions import (
+    BranchLostError,
+    JacobianSingularityError,
     JointLimitError,
     PathError,
     PoseUnreachableError,
     SingularityError,
     UnreachableError,
 )
-from coordspace.paths.joint3d import (
-    BranchLostError,
-    JacobianSingularityError,
-    UrdfArmPath,
-    dh_frames,
-    rotation_error,
-)
+from coordspace.paths.ik3d import dh_frames, rotation_error
+from coordspace.paths.joint3d import UrdfArmPath
 from coordspace.paths.orientation import Orientation, rotation_to_rpy
 from coordspace.paths.path3d import Path3D
 from coordspace.robots.models import load_model

@@ -34,6 +34,7 @@ from coordspace.exceptions import (
     UnreachableError,
 )
 from coordspace.io.fields import FieldReader
+from coordspace.paths.joint3d import SINGULARITY_TOLERANCE_3D
 from coordspace.paths.orientation import Orientation
 from coordspace.paths.path3d import Path3D
 from coordspace.robots.capsules import capsules_from_records
@@ -43,8 +44,6 @@ from coordspace.scenario import RobotTask
 
 __all__ = ["ROBOT_KEYS", "SINGULARITY_TOLERANCE_3D", "read_robot3d"]
 
-#: Default least smallest singular value of a 3-D arm's Jacobian along its path.
-SINGULARITY_TOLERANCE_3D = 0.01
 ROBOT_KEYS = (
     "name", "model", "urdf", "tcp_frame", "base", "configuration", "initial", "torque_limits",
     "joint_velocity_limits", "joint_limits", "joint_acceleration_limits", "no_load_speeds",

@@ -46,6 +46,10 @@ continuation jumps; :class:`JacobianSingularityError` (a
 falls below ``singularity_tolerance`` (the margin, as the planar |sin θ2|);
 :class:`~coordspace.exceptions.JointLimitError`: a joint leaves its limits.
 
+**Fewer than six joints.** An arm of 2 joints (a SCARA) follows the tool's x and y, one of 3
+its position (:class:`~coordspace.paths.ik3d.TaskArm`): those rows of the pose error and of
+J, square; the path's orientation is not followed.
+
 σ_min mixes units (J's linear rows are in m/rad, its angular rows in 1/1), so the tolerance
 is a length [m] of TCP motion per radian; for the UR5e it behaves like the wrist's |sin θ5|
 times about 0.1 m, or the elbow's |sin θ3| times about 0.4 m.
@@ -53,9 +57,7 @@ times about 0.1 m, or the elbow's |sin θ3| times about 0.4 m.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
-from typing import Protocol
 
 import numpy as np
 from scipy.optimize import minimize_scalar
@@ -66,9 +68,18 @@ from coordspace.exceptions import (
     PathError,
     PoseUnreachableError,
 )
+from coordspace.paths.ik3d import (
+    TASK_ROWS,
+    Pose,
+    TaskArm,
+    dh_frames,
+    levenberg_marquardt,
+    newton_ik,
+    sigma_min,
+)
 from coordspace.paths.joint import ArmPath, JointPathSample
 from coordspace.paths.joint_limits import bisect
-from coordspace.robots.ur_ik import UR5E, URDH, select_branch, ur_fk
+from coordspace.robots.ur_ik import UR5E, URDH, select_branch
 
 __all__ = [
     "SINGULARITY_TOLERANCE_3D",
@@ -77,195 +88,18 @@ __all__ = [
     "UrdfArmPath",
     "dh_frames",
     "newton_ik",
-    "rotation_error",
 ]
 
 #: Default smallest admissible σ_min(J) along a path [m].
 SINGULARITY_TOLERANCE_3D = 1e-2
-#: Newton's tolerances on the position [m] and rotation [rad] error.
-POSITION_TOLERANCE = 1e-12
-ROTATION_TOLERANCE = 1e-12
+#: Intervals of the continuation's grid (the path's breakpoints are added).
 _SAMPLES = 2048
-_NEWTON_STEPS = 30
-_LM_STEPS = 400
 _JUMP_FACTOR = 4.0
 _JUMP_SLACK = 1e-9
 #: UR arms whose DH lengths are known, by URDF file stem.
 _UR_MODELS = {"ur5e": UR5E}
 
 
-class _Pose(Protocol):
-    position: np.ndarray
-    first: np.ndarray
-    second: np.ndarray
-    rotation: np.ndarray
-    omega: np.ndarray
-    omega_dot: np.ndarray
-
-
-# ---------------------------------------------------------------------------- kinematics
-def _rotvec(m: np.ndarray) -> np.ndarray:
-    """Rotation vectors of rotation matrices (N, 3, 3), (N, 3), angle in [0, π]."""
-    v = 0.5 * np.stack((m[:, 2, 1] - m[:, 1, 2], m[:, 0, 2] - m[:, 2, 0],
-                        m[:, 1, 0] - m[:, 0, 1]), axis=1)
-    sin = np.linalg.norm(v, axis=1)
-    cos = np.clip(0.5 * (np.trace(m, axis1=1, axis2=2) - 1.0), -1.0, 1.0)
-    angle = np.arctan2(sin, cos)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        scale = np.where(sin > 1e-300, angle / np.where(sin > 0, sin, 1.0), 1.0)
-    out = v * scale[:, None]
-    near_pi = (cos < -0.9) & (sin < 1e-6)
-    for i in np.flatnonzero(near_pi):  # axis from the symmetric part, sign from v
-        sym = 0.5 * (m[i] + m[i].T) - cos[i] * np.eye(3)
-        k = int(np.argmax(np.diag(sym)))
-        axis = sym[:, k] / np.linalg.norm(sym[:, k])
-        if axis @ v[i] < 0:
-            axis = -axis
-        out[i] = angle[i] * axis
-    return out
-
-
-def rotation_error(target: np.ndarray, rotation: np.ndarray) -> np.ndarray:
-    """The rotation vector of R_target Rᵀ [rad], world frame, (N, 3).
-
-    Args:
-        target: Target rotations, (N, 3, 3).
-        rotation: Current rotations, (N, 3, 3).
-    """
-    return _rotvec(target @ np.swapaxes(rotation, 1, 2))
-
-
-def _pose_error(arm, q: np.ndarray, position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
-    """The 6-D pose error (position [m]; rotation vector [rad]) of configurations, (N, 6)."""
-    pose = arm.tcp_pose(q)
-    return np.concatenate((position - pose.position,
-                           rotation_error(rotation, pose.rotation)), axis=1)
-
-
-def _converged(err: np.ndarray) -> np.ndarray:
-    return ((np.linalg.norm(err[:, :3], axis=1) <= POSITION_TOLERANCE)
-            & (np.linalg.norm(err[:, 3:], axis=1) <= ROTATION_TOLERANCE))
-
-
-def newton_ik(arm, q: np.ndarray, position: np.ndarray, rotation: np.ndarray,
-              steps: int = _NEWTON_STEPS) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Newton's method on the pose error, all rows together.
-
-    Args:
-        arm: The arm (``tcp_pose``, ``tcp_jacobian``).
-        q: Initial guesses [rad], (N, n).
-        position: Target positions [m], (N, 3).
-        rotation: Target rotations, (N, 3, 3).
-        steps: Largest number of Newton steps.
-
-    Returns:
-        q [rad] (N, n); whether each row converged to 1e-12 m and 1e-12 rad (N,); the final
-        pose errors (N, 6).
-    """
-    q = np.array(q, dtype=float)
-    err = _pose_error(arm, q, position, rotation)
-    done = _converged(err)
-    for _ in range(steps):
-        active = np.flatnonzero(~done & np.all(np.isfinite(err), axis=1))
-        if not len(active):
-            break
-        jac = arm.tcp_jacobian(q[active])
-        try:
-            q[active] += np.linalg.solve(jac, err[active][:, :, None])[:, :, 0]
-        except np.linalg.LinAlgError:
-            break
-        err[active] = _pose_error(arm, q[active], position[active], rotation[active])
-        done[active] = _converged(err[active])
-    return q, done, err
-
-
-def _levenberg_marquardt(arm, q: np.ndarray, position: np.ndarray, rotation: np.ndarray
-                         ) -> tuple[np.ndarray, bool, np.ndarray]:
-    """Damped Newton (Levenberg–Marquardt) from a far guess, one pose; (q, converged, err)."""
-    q = np.array(q, dtype=float)[None]
-    pos, rot = position[None], rotation[None]
-    err = _pose_error(arm, q, pos, rot)
-    cost = float(err[0] @ err[0])
-    lam = 1e-3
-    for _ in range(_LM_STEPS):
-        if _converged(err)[0]:
-            break
-        jac = arm.tcp_jacobian(q)[0]
-        hess = jac.T @ jac
-        step = np.linalg.solve(hess + lam * np.diag(np.diag(hess) + 1e-12), jac.T @ err[0])
-        trial = q + step
-        err_t = _pose_error(arm, trial, pos, rot)
-        cost_t = float(err_t[0] @ err_t[0])
-        if cost_t < cost:
-            q, err, cost, lam = trial, err_t, cost_t, max(lam / 3.0, 1e-12)
-        else:
-            lam *= 4.0
-            if lam > 1e12:
-                break
-    q, ok, err = newton_ik(arm, q, pos, rot)  # polish to full precision
-    return q[0], bool(ok[0]), err[0]
-
-
-def _sigma_min(arm, q: np.ndarray) -> np.ndarray:
-    """Smallest singular value of the TCP Jacobian at configurations (N, n), (N,)."""
-    return np.linalg.svd(arm.tcp_jacobian(q), compute_uv=False)[:, -1]
-
-
-def dh_frames(arm, dh: URDH, samples: int = 6, seed: int = 0
-              ) -> tuple[np.ndarray, np.ndarray, float]:
-    """The constant transforms A, B with ``arm.tcp_pose(q) = A · ur_fk(dh, q) · B``.
-
-    A is the DH base frame 0 in the world, B the arm's TCP frame in the DH flange frame 6.
-    Solved as the robot-world/hand-eye equation T_k Y = X F_k (X = A, Y = B⁻¹) from
-    ``samples`` seeded random configurations: the rotations from the null vector of the
-    stacked linear equations, then the translations by least squares.
-
-    Args:
-        arm: A 6-joint arm (``tcp_pose``).
-        dh: The DH lengths its kinematics should match.
-        samples: Number of configurations used.
-        seed: Seed of the configurations.
-
-    Returns:
-        A (4, 4), B (4, 4) and the largest residual [m or rad] of the identity at as many
-        other random configurations (≈ 1e-15 when the arm is of the UR form with these
-        lengths and no joint offsets).
-    """
-    rng = np.random.default_rng(seed)
-    qs = rng.uniform(-math.pi, math.pi, (2 * samples, 6))
-    pose = arm.tcp_pose(qs)
-    fk = np.array([ur_fk(dh, q) for q in qs])
-    eye = np.eye(3)
-    rows = [np.hstack((np.kron(eye, pose.rotation[k]), -np.kron(fk[k, :3, :3].T, eye)))
-            for k in range(samples)]
-    null = np.linalg.svd(np.vstack(rows))[2][-1]
-    r_y, r_x = null[:9].reshape(3, 3, order="F"), null[9:].reshape(3, 3, order="F")
-    r_x, r_y = _nearest_rotation(r_x), _nearest_rotation(r_y)
-    lhs = np.vstack([np.hstack((pose.rotation[k], -eye)) for k in range(samples)])
-    rhs = np.concatenate([r_x @ fk[k, :3, 3] - pose.position[k] for k in range(samples)])
-    t = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
-    a, y = np.eye(4), np.eye(4)
-    a[:3, :3], a[:3, 3] = r_x, t[3:]
-    y[:3, :3], y[:3, 3] = r_y, t[:3]
-    b = np.linalg.inv(y)
-    pred = a @ fk[samples:] @ b
-    residual = max(float(np.abs(pred[:, :3, 3] - pose.position[samples:]).max()),
-                   float(np.abs(pred[:, :3, :3] - pose.rotation[samples:]).max()))
-    return a, b, residual
-
-
-def _nearest_rotation(m: np.ndarray) -> np.ndarray:
-    """The rotation nearest to a multiple of one (the null vector's scale and sign removed)."""
-    u, _, vt = np.linalg.svd(m)
-    r = u @ vt
-    if np.linalg.det(r) < 0:
-        r = -r
-        if np.linalg.det(r) < 0:  # pragma: no cover - a 3x3 flips sign with its negation
-            raise PathError("the arm's kinematics are not of the UR DH form")
-    return r
-
-
-# ---------------------------------------------------------------------------- the path
 class UrdfArmPath(ArmPath):
     """A 6-axis arm whose TCP follows a 3-D tool path, by IK continuation.
 
@@ -295,6 +129,11 @@ class UrdfArmPath(ArmPath):
                  singularity_tolerance: float = SINGULARITY_TOLERANCE_3D,
                  check_limits: bool = True, samples: int = _SAMPLES, dh: URDH | None = None):
         self.arm = arm
+        n = arm.n_joints
+        if n != 6 and n not in TASK_ROWS:
+            raise PathError(f"{getattr(arm, 'name', 'robot')}: a tool path needs 6 joints "
+                            f"(or 2: x, y; or 3: x, y, z), this arm has {n}")
+        self._kin = arm if n == 6 else TaskArm(arm, TASK_ROWS[n])
         self.path = path
         self.singularity_tolerance = float(singularity_tolerance)
         self._samples = int(samples)
@@ -314,7 +153,12 @@ class UrdfArmPath(ArmPath):
     def _name(self) -> str:
         return getattr(self.arm, "name", "robot")
 
-    def _target(self, s: np.ndarray) -> _Pose:
+    def _task(self, v6: np.ndarray) -> np.ndarray:
+        """The task rows of (N, 6) pose rates (all six for a 6-joint arm)."""
+        rows = getattr(self._kin, "task_rows", None)
+        return v6 if rows is None else v6[:, rows]
+
+    def _target(self, s: np.ndarray) -> Pose:
         return self.path.evaluate(np.atleast_1d(np.asarray(s, dtype=float)))
 
     def _unreachable(self, s: float, err: np.ndarray, how: str) -> PoseUnreachableError:
@@ -343,7 +187,7 @@ class UrdfArmPath(ArmPath):
                 raise PathError(f"{self._name}: start must be {n} finite joint angles [rad] or "
                                 f"branch flags {{shoulder, elbow, wrist}}, got {start!r}")
             how = "Newton's method from the start configuration finds no configuration"
-        q, ok, err = _levenberg_marquardt(self.arm, guess, pos, rot)
+        q, ok, err = levenberg_marquardt(self._kin, guess, pos, rot)
         if not ok:
             raise self._unreachable(0.0, err, how)
         return q
@@ -377,7 +221,7 @@ class UrdfArmPath(ArmPath):
 
     def _continue(self, q0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """q and θ′ on the grid, by Newton from the predictor at each step."""
-        arm, grid = self.arm, self._grid
+        arm, grid = self._kin, self._grid
         target = self._target(grid)
         twist = np.concatenate((target.first, target.omega), axis=1)
         before = self._target(np.maximum(np.nextafter(grid, -np.inf), 0.0))
@@ -390,9 +234,9 @@ class UrdfArmPath(ArmPath):
             pos, rot = target.position[k:k + 1], target.rotation[k:k + 1]
             q, ok, _ = newton_ik(arm, (qs[k - 1] + dq_prev * ds)[None], pos, rot)
             if not ok[0]:
-                q_lm, ok_lm, err = _levenberg_marquardt(arm, qs[k - 1], pos[0], rot[0])
+                q_lm, ok_lm, err = levenberg_marquardt(arm, qs[k - 1], pos[0], rot[0])
                 if not ok_lm:
-                    sig = float(_sigma_min(self.arm, qs[k - 1:k])[0])
+                    sig = float(sigma_min(self._kin, qs[k - 1:k])[0])
                     raise self._unreachable(
                         float(grid[k]), err, "the continuation finds no configuration (at "
                         f"s = {grid[k - 1]:.6g} the smallest singular value of the Jacobian "
@@ -429,13 +273,14 @@ class UrdfArmPath(ArmPath):
     def _rates(self, q: np.ndarray, twist: np.ndarray, s: np.ndarray) -> np.ndarray:
         """θ′ = J⁻¹ [p′; ω] at configurations (N, n); a singular J raises the singularity."""
         try:
-            return np.linalg.solve(self.arm.tcp_jacobian(q), twist[:, :, None])[:, :, 0]
+            jac = self._kin.tcp_jacobian(q)
+            return np.linalg.solve(jac, self._task(twist)[:, :, None])[:, :, 0]
         except np.linalg.LinAlgError:
             self._raise_if_singular(q, s)
             raise
 
     def _raise_if_singular(self, q: np.ndarray, s: np.ndarray) -> None:
-        sig = _sigma_min(self.arm, q)
+        sig = sigma_min(self._kin, q)
         k = int(np.argmin(sig))
         if sig[k] < self.singularity_tolerance:
             raise JacobianSingularityError(self._name, float(s[k]), float(sig[k]),
@@ -462,7 +307,7 @@ class UrdfArmPath(ArmPath):
         """σ_min(J) [m] at each point of :attr:`grid`, (M,)."""
         cached = getattr(self, "_sigma_cache", None)
         if cached is None:
-            cached = self._sigma_cache = _sigma_min(self.arm, self._q)
+            cached = self._sigma_cache = sigma_min(self._kin, self._q)
         return cached.copy()
 
     @property
@@ -479,7 +324,7 @@ class UrdfArmPath(ArmPath):
             lo, hi = self._grid[max(k - 1, 0)], self._grid[min(k + 1, len(self._grid) - 1)]
             best = (float(sig[k]), float(self._grid[k]))
             if hi > lo:
-                res = minimize_scalar(lambda s: float(_sigma_min(self.arm, self._refine(
+                res = minimize_scalar(lambda s: float(sigma_min(self._kin, self._refine(
                     np.array([s]))[None, 0])[0]), bounds=(lo, hi), method="bounded",
                     options={"xatol": 1e-10})
                 if res.success and res.fun < best[0]:
@@ -492,7 +337,7 @@ class UrdfArmPath(ArmPath):
         guess = np.stack([np.interp(s1, self._grid, self._q[:, j])
                           for j in range(self._q.shape[1])], axis=1)
         target = self._target(s1)
-        q, ok, err = newton_ik(self.arm, guess, target.position, target.rotation)
+        q, ok, err = newton_ik(self._kin, guess, target.position, target.rotation)
         if not np.all(ok):
             i = int(np.flatnonzero(~ok)[0])
             raise self._unreachable(float(s1[i]), err[i], "Newton's method from the "
@@ -513,9 +358,11 @@ class UrdfArmPath(ArmPath):
             raise PathError(f"s must lie in [0, 1], got {s1[bad][0]!r}")
         q = self._refine(s1)
         g = self._target(s1)
-        jac = self.arm.tcp_jacobian(q)
-        dq = np.linalg.solve(jac, np.concatenate((g.first, g.omega), axis=1)[:, :, None])[:, :, 0]
-        rhs = np.concatenate((g.second, g.omega_dot), axis=1) - self.arm.tcp_jdot_qdot(q, dq)
+        jac = self._kin.tcp_jacobian(q)
+        twist = self._task(np.concatenate((g.first, g.omega), axis=1))
+        dq = np.linalg.solve(jac, twist[:, :, None])[:, :, 0]
+        rhs = (self._task(np.concatenate((g.second, g.omega_dot), axis=1))
+               - self._kin.tcp_jdot_qdot(q, dq))
         ddq = np.linalg.solve(jac, rhs[:, :, None])[:, :, 0]
         if scalar:
             return JointPathSample(q[0], dq[0], ddq[0])
