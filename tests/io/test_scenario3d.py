@@ -145,3 +145,15 @@ def test_models_lists_the_bundled_models_and_their_files():
     assert out.returncode == 0, out.stderr
     assert "ur5e: 6 revolute joints" in out.stdout and "scara: 2 revolute joints" in out.stdout
     assert str(model_path("ur5e")) in out.stdout
+
+
+def test_a_bad_3d_input_exits_2_with_one_line(data, tmp_path):
+    d = copy.deepcopy(data)
+    d["robots"][1]["configuration"] = {"elbow": "sideways"}
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(d), encoding="utf-8")
+    for command in ("check", "plan"):
+        out = _cli(command, str(bad))
+        assert out.returncode == 2, (command, out.stdout, out.stderr)
+        lines = out.stderr.strip().splitlines()
+        assert len(lines) == 1 and "robots[1].configuration.elbow" in lines[0], lines
