@@ -31,7 +31,6 @@ import numpy as np
 
 from coordspace.curves import Curve, FunctionCurve
 from coordspace.exceptions import CurveError, ModelError
-from coordspace.robots.dynamics import coefficients
 from coordspace.scenario import Scenario
 from coordspace.timing.stops import CurveEvents, curve_events
 
@@ -178,7 +177,6 @@ class CoupledSystem:
                              message="a function σ ↦ (s1, s2) has finite-difference "
                              "derivatives only; time scaling needs exact ones: give an "
                              "expression of s1, (K, 2) points or a CoordinationCurve spline")
-        scenario.require_planar("time scaling")
         self.scenario = scenario
         self.curve = curve
         self.paths = scenario.joint_paths
@@ -252,7 +250,7 @@ class CoupledSystem:
             q = jp.q
             dq = jp.dq * ds[:, r, None]
             ddq = jp.ddq * ds[:, r, None] ** 2 + jp.dq * dds[:, r, None]
-            a, b, c = coefficients(arm, q, dq, ddq, arm.gravity)
+            a, b, c = arm.coefficients(q, dq, ddq)  # the robot interface, either kind
             c = c + np.asarray(arm.coulomb_friction) * np.sign(dq)
             v = np.asarray(arm.viscous_friction) * dq
             for key, value in (("q", q), ("dq", dq), ("ddq", ddq), ("a", a), ("b", b),
