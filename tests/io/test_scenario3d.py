@@ -157,3 +157,14 @@ def test_a_bad_3d_input_exits_2_with_one_line(data, tmp_path):
         assert out.returncode == 2, (command, out.stdout, out.stderr)
         lines = out.stderr.strip().splitlines()
         assert len(lines) == 1 and "robots[1].configuration.elbow" in lines[0], lines
+
+
+def test_branch_flags_work_for_a_ur5e_urdf_of_any_file_name(data, scenario, tmp_path):
+    """The DH table is matched by the arm's kinematics, not by the URDF's file name."""
+    d = copy.deepcopy(data)
+    (tmp_path / "my_arm.urdf").write_text(model_path("ur5e").read_text())
+    del d["robots"][0]["model"]
+    d["robots"][0]["urdf"] = "my_arm.urdf"
+    other = scenario_from_dict(d, str(tmp_path / "s.yaml"))
+    np.testing.assert_allclose(other.robots[0].joint_path.evaluate(0.5).q,
+                               scenario.robots[0].joint_path.evaluate(0.5).q, atol=1e-12)

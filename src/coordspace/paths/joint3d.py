@@ -96,7 +96,7 @@ SINGULARITY_TOLERANCE_3D = 1e-2
 _SAMPLES = 2048
 _JUMP_FACTOR = 4.0
 _JUMP_SLACK = 1e-9
-#: UR arms whose DH lengths are known, by URDF file stem.
+#: UR arms whose DH lengths are known (an arm is matched by its kinematics).
 _UR_MODELS = {"ur5e": UR5E}
 
 
@@ -115,7 +115,8 @@ class UrdfArmPath(ArmPath):
         check_limits: Raise :class:`~coordspace.exceptions.JointLimitError` if a joint leaves
             its limits.
         samples: Number of grid intervals of the continuation (the breakpoints are added).
-        dh: The DH lengths for branch flags; default by the arm's URDF file name (``ur5e``).
+        dh: The DH lengths for branch flags; default the known UR table (``ur5e``) that the arm's
+            kinematics match.
 
     Raises:
         PoseUnreachableError: No configuration reaches the pose at some s (names s).
@@ -197,18 +198,17 @@ class UrdfArmPath(ArmPath):
         if self.arm.n_joints != 6:
             raise PathError(f"{self._name}: branch flags need a 6-axis UR-type arm, this one has "
                             f"{self.arm.n_joints} joints: give start joint angles instead")
-        if dh is None:
-            stem = getattr(getattr(self.arm, "urdf_path", None), "stem", None)
-            dh = _UR_MODELS.get(stem)
-            if dh is None:
-                raise PathError(f"{self._name}: branch flags need the arm's UR DH lengths "
-                                f"(known: {sorted(_UR_MODELS)}; pass dh=URDH(...)) or start "
-                                "joint angles")
-        a, b, residual = dh_frames(self.arm, dh)
-        if residual > 1e-9:
-            raise PathError(f"{self._name}: branch flags need an arm of the UR DH form, but its "
-                            f"kinematics differ from it by {residual:.3g}: give start joint "
-                            "angles instead")
+        tables = [dh] if dh is not None else list(_UR_MODELS.values())
+        for table in tables:  # the arm's kinematics identify its DH table, not its file name
+            a, b, residual = dh_frames(self.arm, table)
+            if residual <= 1e-9:
+                dh = table
+                break
+        else:
+            known = "the given DH lengths" if dh is not None else f"{sorted(_UR_MODELS)}"
+            raise PathError(f"{self._name}: branch flags need an arm of the UR DH form "
+                            f"({known}); its kinematics differ from it by {residual:.3g}: "
+                            "give start joint angles instead (or dh=URDH(...))")
         pose = np.eye(4)
         pose[:3, :3], pose[:3, 3] = rot, pos
         try:
