@@ -3,32 +3,41 @@ r"""The coupled optimisation: each robot may yield anywhere, slowing down or sto
 Waits at rest points (:mod:`.mixed`) let a robot give way only where it stops anyway. Where
 a robot must yield inside a piece of its path (to pass first at one component and second at
 a later one, with no corner between), the motion needs both robots' dynamics at once. This
-module searches both robots' phase planes together:
+module searches both robots' phase planes, each answering the other (``docs/optimality.md``,
+section 5):
 
 - **The lattice.** Time runs in equal steps dt = T_lb / :data:`STEPS`. Robot r's path is
-  cut at its rest points (start, corners, goal); each segment g gets a uniform grid of
-  positions with spacing δs_g and speed levels v = k·δv_g with δv_g = 2 δs_g / dt, so that a
-  step at constant acceleration (k′ − k) δv_g / dt lands on the grid: m′ = m + k + k′. δs_g
-  is chosen so that the segment's fastest solo speed has about :data:`LEVELS` levels. A step
-  must stay in its segment and arrive at the segment's end at rest (the robot stops at its
-  corners); it is admissible where the robot's torque, acceleration and speed limits hold at
-  both its ends (the rows of :func:`~coordspace.timing.linear_constraints` along the robot's
-  own path; the two sides of each corner).
-- **The search.** A breadth-first search in time over the joint states
-  (m1, k1, m2, k2), each visited once: dynamics and collision do not depend on time, so the
-  earliest visit is the best. A joint state is kept where its positions and the step's
-  midpoint lie in certified-free cells of the map, eroded by one cell (a buffer for the
-  smooth motion between the lattice points). Each robot's least number of steps to its goal
-  on its own lattice (a backward search) prunes every state that cannot finish before the
-  best motion known: the search is exact on its lattice.
-- **The motion.** The lattice motion, each robot at constant acceleration over each step
+  cut at its rest points (start, corners, goal); each segment gets a uniform grid of
+  positions with spacing δs and speed levels v = k·δv with δv = 2 δs / dt, so that a step
+  at constant acceleration (k′ − k) δv / dt lands on the grid: m′ = m + k + k′ (an even
+  number of intervals per segment: a step keeps m + k's parity, and a segment ends at rest).
+  The acceleration quantum is the robot's largest solo acceleration over
+  :data:`ACCELERATION_LEVELS`. A step stays in its segment, arrives at the segment's end at
+  rest (the robot stops at its corners), and meets the robot's torque, acceleration and
+  speed limits at both its ends (the rows of :func:`~coordspace.timing.linear_constraints`
+  along the robot's own path; the two sides of each corner).
+- **Best responses.** With the other robot's positions fixed per layer, an order
+  assignment of the map's components is a band of cells that moves with time: the robot
+  may not reach a component's cells in the rows the other (the leader there) has not left
+  at a step's start, and must have left them in every row the other (the follower) reaches
+  by its end. The robot's earliest motion in the band is a breadth-first search in time
+  over its lattice (:func:`~.coupled_search.band_search`; each robot's least steps to its
+  goal, from a backward search, prune what cannot finish in time): exact on the lattice.
+  Starts: the cells' relaxation of the :data:`SEEDS` fastest feasible assignments
+  (:func:`~.profiles.pause_positions`: each robot at its solo speed, pausing where the order
+  constraints ask, with :data:`SEED_BUFFER` steps to spare, slowed down as much as the
+  lattice is slower than the robots); one robot responds, then each to the other,
+  :data:`ROUNDS` times. Every response and what it responded to form a pair clear of the
+  cells not certified free.
+- **The motion.** The fastest pair, each robot at constant acceleration over each step
   (:class:`~coordspace.curves.StepCurve`), is a coordination curve: the planner certifies it
-  and time-scales it optimally along itself, which removes most of the lattice's
-  discretisation (and any excess of a limit between its lattice points).
+  and time-scales it optimally along itself, which removes most of the lattice's slowness
+  (and any excess of a limit between its lattice points).
 
 It runs where the best certified motion lies above the lower bound of every coordination
 by more than :data:`TRIGGER_GAP` (the relaxation lets a robot pause anywhere: yielding
-inside a piece is what it may cost).
+inside a piece is what it may cost). Memory is bounded before work: :data:`MAX_STATES` per
+robot's lattice, :data:`MAX_ENTRIES` per search (a search over it gives no motion).
 """
 
 from __future__ import annotations
@@ -47,8 +56,8 @@ from coordspace.planning.coupled_search import band_search, robot_successors, st
 from coordspace.planning.profiles import ArrivalProfiles, pause_positions
 from coordspace.timing import CoupledSystem, linear_constraints
 
-__all__ = ["ACCELERATION_LEVELS", "MAX_ENTRIES", "ROUNDS", "STEPS", "TRIGGER_GAP",
-           "CoupledMotion", "coupled_motion"]
+__all__ = ["ACCELERATION_LEVELS", "MAX_ENTRIES", "MAX_STATES", "ROUNDS", "SEEDS",
+           "SEED_BUFFER", "STEPS", "TRIGGER_GAP", "CoupledMotion", "coupled_motion"]
 
 #: Time steps over the lower bound T_lb.
 STEPS = 60
@@ -237,12 +246,6 @@ def _padded(x: np.ndarray, n: int, value: float) -> np.ndarray:
     return np.concatenate((x, np.full(n - len(x), value)))
 
 
-def _sampled(solo, dt: float, n: int) -> np.ndarray:
-    """The solo optimum's positions at t = 0, dt, …, (n − 1)·dt."""
-    t = np.minimum(np.arange(n) * dt, solo.trajectory.duration)
-    return np.minimum(solo.trajectory.solution.state_at(t)[0], 1.0)
-
-
 def _seeds(cmap, solos, dt: float, layers: int) -> list:
     """Both robots' positions per layer on the cells' relaxation of the fastest assignments.
 
@@ -266,8 +269,8 @@ def _seeds(cmap, solos, dt: float, layers: int) -> list:
 def coupled_motion(scenario, cmap, solos, upper: float) -> CoupledMotion:
     """The fastest pair of lattice motions found by best responses through certified cells.
 
-    Starts: each robot on its solo optimum, and both on the cells' relaxation of the
-    :data:`SEEDS` fastest assignments (:func:`~.profiles.pause_positions`). From a start
+    Starts: both robots on the cells' relaxation of the :data:`SEEDS` fastest assignments
+    (:func:`~.profiles.pause_positions`). From a start
     one robot responds to the other's positions (its earliest lattice motion whose every
     step's rectangle of positions avoids the cells not certified free), then each responds
     to the other's response in turn, :data:`ROUNDS` times; every pair of a response and what
