@@ -19,11 +19,12 @@ Exact pruning (grid only): robot 2's columns are cut into blocks of :data:`BLOCK
 consecutive samples, and each capsule of a block gets one bounding sphere (over both end
 points of all its samples, plus its radius); each capsule of a robot-1 sample gets the
 sphere around its midpoint. The distance of the two spheres is a lower bound of the
-capsule distance over the whole block. Per (row, block) the pair with the smallest bound
-is evaluated first; any other pair whose bound exceeds the block's current largest
-minimum by more than a rounding margin cannot lower any entry and is skipped. The margin
-(:data:`MARGIN` times the coordinate scale) is far above the rounding of the bound and of
-the segment kernel, so the result is bit-for-bit the one of the brute force (``prune=False``),
+capsule distance over the whole block. Per (row, block) the pairs are taken by increasing
+bound; once a bound (less a rounding margin) exceeds the block's largest current minimum,
+no remaining pair can lower any entry and the block is done. The margin (:data:`MARGIN`
+times the coordinate scale) is far above the rounding of the bound and of the segment
+kernel, every pair's value comes from the same inlined code whatever the order, and ties
+go to the smaller index, so the result is bit for bit the brute force's (``prune=False``),
 ties included.
 """
 
@@ -44,7 +45,7 @@ _FASTMATH = {"contract", "arcp"}
 __all__ = ["BLOCK", "MARGIN", "capsule_set_distance_grid", "capsule_set_distance_pairs"]
 
 
-BLOCK = 32
+BLOCK = 64
 """Robot-2 samples per pruning block (consecutive path samples, so spatially coherent)."""
 
 MARGIN = 1e-12
@@ -269,7 +270,6 @@ def _set_grid(ends1, radii1, ends2, radii2, pairs, block, margin, distance, code
         count = 0
         for blk in range(n_blocks):
             k0, k1 = blk * block, min(blk * block + block, n2)
-            first = 0
             for m in range(n_pairs):
                 c1, c2 = pairs[m, 0], pairs[m, 1]
                 q = 0.0
@@ -277,15 +277,15 @@ def _set_grid(ends1, radii1, ends2, radii2, pairs, block, margin, distance, code
                     v = m1[c1, x] - center2[c2, blk, x]
                     q += v * v
                 bound[m] = math.sqrt(q) - h1[c1] - reach2[c2, blk] - margin
-                if bound[m] < bound[first]:
-                    first = m
-            # the likeliest closest pair first, then the others in index order; one call
-            # site, so that every pair's value is the same code's, bit for bit
+            # pairs by increasing bound: the likeliest closest first, and once a bound is
+            # above the block's largest minimum, so are all the rest. One call site, so that
+            # a pair's value is the same code's, bit for bit, in any order.
+            order = np.argsort(bound)
             ceiling = np.inf
             for n in range(n_pairs):
-                m = first if n == 0 else (n - 1 if n <= first else n)
-                if n > 0 and bound[m] > ceiling:
-                    continue
+                m = order[n]
+                if bound[m] > ceiling:
+                    break
                 c1, c2 = pairs[m, 0], pairs[m, 1]
                 _update(best, best_code, k0, k1, p1[c1], d1[c1], start, direction, c2,
                         radii1[c1] + radii2[c2], np.int32(c1 * n_capsules2 + c2), n == 0)
