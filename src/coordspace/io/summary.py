@@ -78,34 +78,54 @@ def robot_summary(index: int, task: RobotTask) -> list[str]:
     return lines
 
 
-def _reach(arm) -> float:
-    """An upper bound of the tool's distance from the first joint [m].
+#: Random configurations that estimate a 3-D arm's reach.
+REACH_SAMPLES = 4096
 
-    The lengths of the chain's joint placements after the first, and the TCP frame's.
+
+def _shoulder(arm) -> np.ndarray:
+    """The arm's shoulder [m], world frame.
+
+    The origin at q = 0 of its first joint whose axis is not parallel to the first joint's
+    (a UR's joint 2; a SCARA's joint 1).
     """
-    model = arm.model
-    links = sum(float(np.linalg.norm(model.jointPlacements[j].translation))
-                for j in range(2, model.njoints))
-    tcp = model.frames[model.getFrameId(arm.tcp_frame)]
-    return links + float(np.linalg.norm(tcp.placement.translation))
+    q0 = np.zeros(arm.n_joints)
+    axes = arm.tcp_jacobian(q0)[3:].T  # each joint's axis in the world
+    j = next((k for k in range(1, arm.n_joints)
+              if np.linalg.norm(np.cross(axes[0], axes[k])) > 1e-9), 0)
+    return np.asarray(arm.frame_pose(q0, arm.joint_names[j]).position, dtype=float)
+
+
+def _reach(arm, shoulder: np.ndarray) -> float:
+    """The arm's reach [m]: the largest distance of its tool from its shoulder.
+
+    Estimated from :data:`REACH_SAMPLES` seeded random configurations within the joint limits
+    (±π where a joint has none): a lower bound of the true reach, within a few mm for a
+    six-axis arm.
+    """
+    rng = np.random.default_rng(0)
+    limits = np.array(arm.joint_limits if arm.joint_limits is not None
+                      else [(-math.pi, math.pi)] * arm.n_joints, dtype=float)
+    lo, hi = np.maximum(limits[:, 0], -math.pi), np.minimum(limits[:, 1], math.pi)
+    q = rng.uniform(lo, hi, (REACH_SAMPLES, arm.n_joints))
+    return float(np.max(np.linalg.norm(arm.tcp_pose(q).position - shoulder, axis=1)))
 
 
 def robot3d_summary(index: int, task: RobotTask) -> list[str]:
     """Lines describing one arm from URDF and its 3-D tool path."""
     arm, jp, path = task.arm, task.joint_path, task.path
     xyz = arm.base[:3, 3]
-    shoulder = arm.base[:3, :3] @ arm.model.jointPlacements[1].translation + xyz
+    shoulder = _shoulder(arm)
     far = float(np.max(np.linalg.norm(path.evaluate(np.linspace(0.0, 1.0, 2001)).position
                                       - shoulder, axis=1)))
-    reach = _reach(arm)
+    reach = _reach(arm, shoulder)
     margin, s_margin = jp.singularity_margin
     lines = [
         f"robot {index + 1} ({arm.name}): {arm.n_joints} joints from {arm.urdf_path.name}, "
         f"tool frame {arm.tcp_frame}, base ({xyz[0]:g}, {xyz[1]:g}, {xyz[2]:g}) m",
         f"  path: {len(path.pieces)} piece(s), length {path.length:.4f} m, corners at "
         f"s = {_fmt_s(jp.corners)}",
-        f"  reach: the path comes within {far:.4f} m of the first joint, the chain reaches "
-        f"at most {reach:.4f} m (margin {reach - far:.4f} m)",
+        f"  reach: the path goes {far:.4f} m from the shoulder at most, the arm reaches "
+        f"{reach:.4f} m (sampled; margin {reach - far:.4f} m)",
         f"  singularity margin: smallest singular value of the Jacobian {margin:.4g} at "
         f"s = {s_margin:.4f} (tolerance {task.singularity_tolerance:g})",
     ]
