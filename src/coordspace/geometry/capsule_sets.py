@@ -16,11 +16,10 @@ Every pair distance is the robust scalar scheme of
 :func:`coordspace.geometry.segments._closest_3d`, inlined into the loops.
 
 Exact pruning (grid only): robot 2's columns are cut into blocks of :data:`BLOCK`
-consecutive samples, and each capsule of a block gets one bounding sphere (over both end
-points of all its samples, plus its radius); each capsule of a robot-1 sample gets the
-sphere around its midpoint. The distance of the two spheres is a lower bound of the
-capsule distance over the whole block. Per (row, block) the pairs are taken by increasing
-bound; once a bound (less a rounding margin) exceeds the block's largest current minimum,
+consecutive samples, and each capsule of a block gets one capsule that holds it at all
+those samples (see :func:`_block_capsules`). Its distance to a robot-1 capsule is a lower
+bound of the pair's distance over the whole block. Per (row, block) the pairs are taken by
+increasing bound; once a bound (less a rounding margin) exceeds the block's largest current minimum,
 no remaining pair can lower any entry and the block is done. The margin (:data:`MARGIN`
 times the coordinate scale) is far above the rounding of the bound and of the segment
 kernel, every pair's value comes from the same inlined code whatever the order, and ties
@@ -117,7 +116,7 @@ def capsule_set_distance_grid(
         radii2: Capsule radii of robot 2 [m], shape (C2,).
         pairs: Capsule pairs to test, int array of shape (P, 2) of (c1, c2); all C1 × C2
             pairs when None.
-        prune: Skip pairs that a bounding-sphere bound proves cannot be closest (same
+        prune: Skip pairs that a bounding-capsule bound proves cannot be closest (same
             result as without, bit for bit; False is the brute force).
 
     Returns:
@@ -198,33 +197,42 @@ def _columns(ends):  # pragma: no cover - numba
 
 
 @njit(cache=True)
-def _block_spheres(ends, radii, block):  # pragma: no cover - numba
-    """Per capsule and block of samples: a ball holding the capsule at all those samples."""
+def _block_capsules(ends, radii, block):  # pragma: no cover - numba
+    """Per capsule and block of samples: one capsule A→B holding the capsule at them all.
+
+    A and B are the centres of the bounding boxes of the block's start and end points; a
+    point a + t (b − a) of sample k is within (1 − t)|a − A| + t |b − B| of A + t (B − A),
+    so the radius max_k max(|a_k − A|, |b_k − B|) + r covers every sample's capsule.
+    """
     n, n_capsules = ends.shape[0], ends.shape[1]
     n_blocks = (n + block - 1) // block
-    center = np.empty((n_capsules, n_blocks, 3))
-    radius = np.empty((n_capsules, n_blocks))
+    start = np.empty((n_capsules, n_blocks, 3))
+    direction = np.empty((n_capsules, n_blocks, 3))
+    reach = np.empty((n_capsules, n_blocks))
+    centre = np.empty((2, 3))
     for c in range(n_capsules):
         for b in range(n_blocks):
             k0, k1 = b * block, min(b * block + block, n)
-            for x in range(3):
-                low, high = np.inf, -np.inf
-                for k in range(k0, k1):
-                    for e in range(2):
-                        v = ends[k, c, e, x]
-                        low = min(low, v)
-                        high = max(high, v)
-                center[c, b, x] = 0.5 * (low + high)
-            reach = 0.0
+            for e in range(2):
+                for x in range(3):
+                    low, high = np.inf, -np.inf
+                    for k in range(k0, k1):
+                        low = min(low, ends[k, c, e, x])
+                        high = max(high, ends[k, c, e, x])
+                    centre[e, x] = 0.5 * (low + high)
+            largest = 0.0
             for k in range(k0, k1):
                 for e in range(2):
                     q = 0.0
                     for x in range(3):
-                        v = ends[k, c, e, x] - center[c, b, x]
+                        v = ends[k, c, e, x] - centre[e, x]
                         q += v * v
-                    reach = max(reach, q)
-            radius[c, b] = math.sqrt(reach) + radii[c]
-    return center, radius
+                    largest = max(largest, q)
+            for x in range(3):
+                start[c, b, x] = centre[0, x]
+                direction[c, b, x] = centre[1, x] - centre[0, x]
+            reach[c, b] = math.sqrt(largest) + radii[c]
+    return start, direction, reach
 
 
 @njit(cache=True, inline="always", fastmath=_FASTMATH)
@@ -250,42 +258,41 @@ def _set_grid(ends1, radii1, ends2, radii2, pairs, block, margin, distance, code
     n_pairs = pairs.shape[0]
     n_blocks = (n2 + block - 1) // block
     start, direction = _columns(ends2)
-    center2, reach2 = _block_spheres(ends2, radii2, block)
+    start2, direction2, reach2 = _block_capsules(ends2, radii2, block)
     for row in prange(ends1.shape[0]):
         best = distance[row]
         best_code = code_out[row]
         n_caps1 = ends1.shape[1]
         p1 = np.empty((n_caps1, 3))
         d1 = np.empty((n_caps1, 3))
-        m1 = np.empty((n_caps1, 3))
-        h1 = np.empty(n_caps1)
         for c in range(n_caps1):
-            q = 0.0
             for x in range(3):
-                a, b = ends1[row, c, 0, x], ends1[row, c, 1, x]
-                p1[c, x], d1[c, x], m1[c, x] = a, b - a, 0.5 * (a + b)
-                q += (b - a) * (b - a)
-            h1[c] = 0.5 * math.sqrt(q) + radii1[c]
+                p1[c, x] = ends1[row, c, 0, x]
+                d1[c, x] = ends1[row, c, 1, x] - ends1[row, c, 0, x]
         bound = np.empty(n_pairs)
         count = 0
         for blk in range(n_blocks):
             k0, k1 = blk * block, min(blk * block + block, n2)
             for m in range(n_pairs):
                 c1, c2 = pairs[m, 0], pairs[m, 1]
-                q = 0.0
-                for x in range(3):
-                    v = m1[c1, x] - center2[c2, blk, x]
-                    q += v * v
-                bound[m] = math.sqrt(q) - h1[c1] - reach2[c2, blk] - margin
-            # pairs by increasing bound: the likeliest closest first, and once a bound is
-            # above the block's largest minimum, so are all the rest. One call site, so that
-            # a pair's value is the same code's, bit for bit, in any order.
-            order = np.argsort(bound)
+                a, e = p1[c1], start2[c2, blk]
+                _, _, q = _closest_3d(a[0] - e[0], a[1] - e[1], a[2] - e[2],
+                                      d1[c1, 0], d1[c1, 1], d1[c1, 2], direction2[c2, blk, 0],
+                                      direction2[c2, blk, 1], direction2[c2, blk, 2])
+                bound[m] = math.sqrt(q) - radii1[c1] - reach2[c2, blk] - margin
+            # pairs by increasing bound, picked one at a time (usually one or two are needed):
+            # the likeliest closest first, and once the smallest bound left is above the
+            # block's largest minimum, so are all the rest. One call site, so that a pair's
+            # value is the same code's, bit for bit, in any order.
             ceiling = np.inf
             for n in range(n_pairs):
-                m = order[n]
+                m = 0
+                for other in range(1, n_pairs):
+                    if bound[other] < bound[m]:
+                        m = other
                 if bound[m] > ceiling:
                     break
+                bound[m] = np.inf
                 c1, c2 = pairs[m, 0], pairs[m, 1]
                 _update(best, best_code, k0, k1, p1[c1], d1[c1], start, direction, c2,
                         radii1[c1] + radii2[c2], np.int32(c1 * n_capsules2 + c2), n == 0)
