@@ -354,3 +354,18 @@ def test_bad_inputs_are_refused_with_the_field_named(change, field):
 def test_pointwise_needs_matched_sample_counts():
     with pytest.raises(ModelError, match="same number of samples"):
         capsule_set_distance_pairs(*GOOD)
+
+
+def test_exact_ties_and_static_blocks_prune_like_the_brute_force():
+    rng = np.random.default_rng(21)
+    ends1, radii1, ends2, radii2 = random_sets(rng, 30, 4, 150, 3)
+    ends1[:, 2] = ends1[:, 0]  # capsule 2 duplicates capsule 0: exact ties, index 0 wins
+    radii1[2] = radii1[0]
+    ends2[:] = ends2[0]  # robot 2 does not move: each block's covering capsule is tight
+    pruned = capsule_set_distance_grid(ends1, radii1, ends2, radii2)
+    brute = capsule_set_distance_grid(ends1, radii1, ends2, radii2, prune=False)
+    np.testing.assert_array_equal(pruned.distance, brute.distance)
+    np.testing.assert_array_equal(pruned.pair, brute.pair)
+    assert not np.any(pruned.pair // 3 == 2)
+    ref, _, _ = numpy_grid(ends1, radii1, ends2, radii2)
+    np.testing.assert_allclose(pruned.distance, ref, rtol=0, atol=1e-12)
