@@ -181,3 +181,14 @@ def test_a_corridor_one_grid_straddles_is_found_on_another():
     result = plan(scenario)
     assert result.best.trajectory.audit().passed
     assert result.best.makespan >= result.optimum_bound * (1 - 1e-9)
+
+
+def test_a_coupled_search_plan_written_the_users_way_passes_verify(tmp_path, capsys):
+    from coordspace.cli import main
+    from coordspace.verify import verify_plan
+
+    out = tmp_path / "plan"
+    assert main(["plan", str(SCENES / "yield_zigzag.yaml"), "-o", str(out)]) == 0
+    assert "coupled search" in capsys.readouterr().out
+    report = verify_plan(out, require_manifest=True)
+    assert report.passed, report.reasons
