@@ -6,8 +6,9 @@ reads them from YAML files. A scenario is planar (two :class:`~coordspace.robots
 along 2-D paths) or 3-D (two arms from URDF, :class:`~coordspace.robots.urdf.UrdfArm`, along
 3-D tool paths with orientation, :class:`~coordspace.paths.path3d.Path3D`); each task's
 :attr:`RobotTask.joint_path` is an :class:`~coordspace.paths.joint.ArmPath` either way (the
-robot interface the pipeline uses). Time scaling takes either kind; the coordination space,
-and so the planner, planar scenarios only for now (:meth:`Scenario.require_planar`).
+robot interface the pipeline uses). The coordination space, time scaling and the planner
+take either kind; plan folders (figures, exports, verification) planar scenarios only for
+now (:meth:`Scenario.require_planar`).
 """
 
 from __future__ import annotations

@@ -21,6 +21,7 @@ import numpy as np
 
 from coordspace.budget import DEFAULT_BUDGET, Budget
 from coordspace.exceptions import EndpointCollisionError, ModelError
+from coordspace.geometry.capsule_sets import capsule_set_distance_grid, capsule_set_distance_pairs
 from coordspace.geometry.grid import capsule_distance_grid
 from coordspace.geometry.pairs import capsule_distance_pairs
 from coordspace.scenario import Scenario
@@ -184,13 +185,23 @@ class CoordinationSpace:
     """
 
     def __init__(self, scenario: Scenario):
-        scenario.require_planar("the coordination space")
         self.scenario = scenario
+        self.planar = scenario.dimension == 2
+        arms = scenario.arms
+        if self.planar:  # links: chains of joint points
+            self.radii = tuple(np.ascontiguousarray(a.radii, dtype=float) for a in arms)
+            self.n_links = tuple(a.n_joints for a in arms)
+        else:  # arms from URDF: sets of capsules
+            for r, arm in enumerate(arms):
+                if not arm.capsules:
+                    raise ModelError(f"robots[{r}].capsules", [],
+                                     "must list at least one capsule: the distance between "
+                                     "the robots is that of their capsules")
+            self.radii = tuple(np.ascontiguousarray(a.capsule_radii, dtype=float) for a in arms)
+            self.n_links = tuple(len(a.capsules) for a in arms)
         self.paths = scenario.joint_paths
-        self.radii = tuple(np.ascontiguousarray(a.radii, dtype=float) for a in scenario.arms)
         self.safety_margin = float(scenario.safety_margin)
         self.lipschitz = tuple(p.point_speed_bound() for p in self.paths)
-        self.n_links = tuple(a.n_joints for a in scenario.arms)
 
     @property
     def names(self) -> tuple[str, str]:
@@ -198,8 +209,19 @@ class CoordinationSpace:
         return self.scenario.robots[0].name, self.scenario.robots[1].name
 
     def points(self, robot: int, s: np.ndarray) -> np.ndarray:
-        """Joint points of ``robot`` (0 or 1) along its path [m], shape (N, n+1, 2)."""
+        """The collision geometry of ``robot`` (0 or 1) along its path [m].
+
+        Planar arms: joint points, shape (N, n+1, 2) (link j from point j to j + 1); arms
+        from URDF: capsule end points, shape (N, C, 2, 3).
+        """
         return np.ascontiguousarray(self.paths[robot].points(np.asarray(s, dtype=float)))
+
+    def pair_distance(self, points1: np.ndarray, points2: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray]:
+        """Distance and closest pair (link1 · n2 + link2) at matched samples of :meth:`points`."""
+        if self.planar:
+            return capsule_distance_pairs(points1, self.radii[0], points2, self.radii[1])
+        return capsule_set_distance_pairs(points1, self.radii[0], points2, self.radii[1])
 
     def distance(self, s1: np.ndarray, s2: np.ndarray) -> PointDistance:
         """Minimum capsule distance at the pairs (s1[k], s2[k]).
@@ -212,8 +234,7 @@ class CoordinationSpace:
         s2 = np.atleast_1d(np.asarray(s2, dtype=float))
         if s1.shape != s2.shape or s1.ndim != 1:
             raise ModelError("s1, s2", (s1.shape, s2.shape), "must have the same shape (N,)")
-        d, pair = capsule_distance_pairs(self.points(0, s1), self.radii[0],
-                                         self.points(1, s2), self.radii[1])
+        d, pair = self.pair_distance(self.points(0, s1), self.points(1, s2))
         n2 = self.n_links[1]
         return PointDistance(d, pair // n2, pair % n2)
 
@@ -245,8 +266,8 @@ class CoordinationSpace:
                             hint=f"use a resolution of {largest} or less")
         g1 = _grid(r1, "resolution") if s1 is None else np.asarray(s1, dtype=float)
         g2 = _grid(r2, "resolution") if s2 is None else np.asarray(s2, dtype=float)
-        d, pair = capsule_distance_grid(self.points(0, g1), self.radii[0],
-                                        self.points(1, g2), self.radii[1])
+        grid = capsule_distance_grid if self.planar else capsule_set_distance_grid
+        d, pair = grid(self.points(0, g1), self.radii[0], self.points(1, g2), self.radii[1])
         return DistanceMap(g1, g2, d, pair, self.n_links, self.safety_margin,
                            self.lipschitz)  # type: ignore[arg-type]
 

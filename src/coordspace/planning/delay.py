@@ -28,7 +28,6 @@ import numpy as np
 from coordspace.cspace import CurveClearance, clearance_along
 from coordspace.cspace.space import CoordinationSpace
 from coordspace.exceptions import DelayError
-from coordspace.geometry.pairs import capsule_distance_pairs
 from coordspace.planning.motion import MotionCurve
 from coordspace.planning.solo import SoloMotion
 
@@ -146,7 +145,6 @@ class _Search:
         t = np.minimum(np.arange(count) * h, horizon)
         s = MotionCurve(solos, (0.0, 0.0), "solo optima together")(t / horizon)
         points = (self.space.points(0, s[0]), self.space.points(1, s[1]))
-        radii = self.space.radii
         k = np.arange(count + steps * per)
         self.evaluations += 2 * count
         for j in range(steps - 1, -1, -1):
@@ -154,7 +152,7 @@ class _Search:
             follow = np.clip(k - j * per, 0, count - 1)
             pair = [None, None]
             pair[leader], pair[follower] = points[leader][lead], points[follower][follow]
-            d, _ = capsule_distance_pairs(pair[0], radii[0], pair[1], radii[1])
+            d, _ = self.space.pair_distance(pair[0], pair[1])
             self.evaluations += len(d)
             if d.min() <= self.margin:
                 return j, float(d.min() - self.margin)

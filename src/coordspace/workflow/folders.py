@@ -30,6 +30,8 @@ def gl1_region_or_note(scenario, resolution: int):
     """The paper's analytic GL1 region and None, or None and why it does not apply."""
     from coordspace.cspace.gl1 import AnalyticMethodError, gl1_region
 
+    if scenario.dimension != 2:
+        return None, "the paper's analytic method (GL1) is for planar two-link arms"
     try:
         return gl1_region(scenario, resolution=resolution), None
     except AnalyticMethodError as exc:
