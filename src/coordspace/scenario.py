@@ -150,8 +150,8 @@ class Scenario:
         """
         if self.dimension != 2:
             raise ModelError("robots", "arms from URDF (3-D)",
-                             f"must be planar for {what} in this version (arms from URDF are "
-                             "validated and summarised by `coordspace check`)")
+                             f"must be planar for {what} in this version (arms from URDF: "
+                             "`coordspace check`, `coordspace map` and coordspace.planning.plan)")
 
     @property
     def arms(self) -> tuple[PlanarArm, PlanarArm]:

@@ -93,7 +93,7 @@ def plan_along(scenario: Scenario, curve, method: str | None = None,
     from coordspace.timing import time_scale
 
     started = time.perf_counter()
-    scenario.require_planar("plan folders (their figures, exports and verification)")
+    scenario.require_planar("plan folders (figures, exports, verification)")
     c = scenario.coordination
     space = CoordinationSpace(scenario)
     space.check_endpoints()
@@ -130,8 +130,7 @@ def plan_scenario(scenario: Scenario, *, method: str | None = None,
     from coordspace.planning import plan
     from coordspace.timing import CoordinationCurve
 
-    scenario.require_planar("plan folders (their figures, exports and verification; "
-                            "coordspace.planning.plan plans arms from URDF)")
+    scenario.require_planar("plan folders (figures, exports, verification)")
 
     started = time.perf_counter()
     c = scenario.coordination
