@@ -170,3 +170,16 @@ def test_branch_flags_work_for_a_ur5e_urdf_of_any_file_name(data, scenario, tmp_
     other = scenario_from_dict(d, str(tmp_path / "s.yaml"))
     np.testing.assert_allclose(other.robots[0].joint_path.evaluate(0.5).q,
                                scenario.robots[0].joint_path.evaluate(0.5).q, atol=1e-12)
+
+
+@pytest.mark.parametrize(("change", "field"), [
+    ({"torque_limits": [1, 2]}, "robots[0].torque_limits: "),
+    ({"model": "ur10"}, "robots[0].model: "),
+    ({"tcp_frame": "nope"}, "robots[0].tcp_frame: "),
+    ({"capsules": [{"link": "nowhere", "a": [0, 0, 0], "b": [0, 0, 1], "radius": 0.1}]},
+     "robots[0].capsules[0].link: "),
+])
+def test_a_model_error_names_the_scenario_field(data, change, field):
+    """The arm's own field names (``left.torque_limits``) become the file's."""
+    message = _error(data, lambda d: d["robots"][0].update(change))
+    assert message.startswith(f"two_ur5e.yaml: {field}"), message

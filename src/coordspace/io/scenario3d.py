@@ -162,6 +162,18 @@ def _arm(r: FieldReader, name: str, gravity: float, base_dir: Path) -> UrdfArm:
     return UrdfArm(urdf if urdf.is_absolute() else base_dir / urdf, **kwargs)
 
 
+def _field_error(exc: ModelError, where: str, name: str, source: str | None) -> ScenarioError:
+    """A model's error as the scenario field's: ``left.torque_limits`` → ``robots[0]…``."""
+    field = exc.field
+    for prefix in (f"{name}.", f"{where}."):
+        if field.startswith(prefix):
+            return ScenarioError(f"{where}.{field[len(prefix):]}", exc.value, exc.expected,
+                                 source)
+    if field.isidentifier():  # a key of the robot's mapping (model, urdf, ...)
+        return ScenarioError(f"{where}.{field}", exc.value, exc.expected, source)
+    return ScenarioError(where, None, "", source, message=f"{where}: {exc}")
+
+
 def read_robot3d(data: object, i: int, gravity: float, tolerance: float,
                  source: str | None) -> RobotTask:
     """Robot ``i`` of a 3-D scenario: its arm from URDF, its tool path, and the joint path.
@@ -186,7 +198,7 @@ def read_robot3d(data: object, i: int, gravity: float, tolerance: float,
     try:
         arm = _arm(r, name, gravity, base_dir)
     except ModelError as exc:
-        raise ScenarioError(where, None, "", source, message=f"{where}: {exc}") from None
+        raise _field_error(exc, where, name, source) from None
     speed = r.number("path_speed_limit", None, low=0, strict=True)
     path = _path(r.get("path"), r.path("path"), source)
     task = RobotTask(arm=arm, path=path, path_speed_limit=speed,  # type: ignore[arg-type]
@@ -198,5 +210,5 @@ def read_robot3d(data: object, i: int, gravity: float, tolerance: float,
         exc.args = (f"{prefix}{r.path('path')}: {exc}",)
         raise
     except ModelError as exc:
-        raise ScenarioError(where, None, "", source, message=f"{where}: {exc}") from None
+        raise _field_error(exc, where, name, source) from None
     return task
