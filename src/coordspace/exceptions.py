@@ -178,16 +178,16 @@ class SingularityError(CoordspaceError, ValueError):
         tolerance: The required minimum of |sin θ2|.
     """
 
-    def __init__(self, robot: str, s: float, margin: float, tolerance: float):
+    def __init__(self, robot: str, s: float, margin: float, tolerance: float,
+                 message: str | None = None):
         self.robot = robot
         self.s = float(s)
         self.margin = float(margin)
         self.tolerance = float(tolerance)
-        super().__init__(
+        super().__init__(message or (
             f"{robot}: path passes near a singularity: |sin θ2| = {self.margin:.4g} at "
             f"s = {self.s:.6g}, must stay ≥ {self.tolerance:.4g} (keep the end effector away "
-            "from the inner and outer edges of the workspace)"
-        )
+            "from the inner and outer edges of the workspace)"))
 
 
 class JointLimitError(CoordspaceError, ValueError):
@@ -632,12 +632,9 @@ class JacobianSingularityError(SingularityError):
     """
 
     def __init__(self, robot: str, s: float, margin: float, tolerance: float):
-        self.robot = robot
-        self.s = float(s)
-        self.margin = float(margin)
-        self.tolerance = float(tolerance)
-        CoordspaceError.__init__(
-            self, f"{robot}: path passes near a singularity: the smallest singular value of "
-            f"the Jacobian is {self.margin:.4g} at s = {self.s:.6g}, must stay ≥ "
-            f"{self.tolerance:.4g} (keep the wrist away from straight (θ5 = 0), the elbow from "
-            "stretched or folded, and the wrist centre off the shoulder axis)")
+        super().__init__(
+            robot, s, margin, tolerance,
+            f"{robot}: path passes near a singularity: the smallest singular value of the "
+            f"Jacobian is {margin:.4g} at s = {float(s):.6g}, must stay ≥ {tolerance:.4g} (keep "
+            "the wrist away from straight (θ5 = 0), the elbow from stretched or folded, and the "
+            "wrist centre off the shoulder axis)")

@@ -296,9 +296,7 @@ class PlanarArm:
 
     def friction(self, dq: np.ndarray) -> np.ndarray:
         """Friction torques b q̇ + c sign(q̇) [N m], shape (N, n) or (n,)."""
-        dq = np.asarray(dq, dtype=float)
-        viscous, coulomb = np.asarray(self.viscous_friction), np.asarray(self.coulomb_friction)
-        return viscous * dq + coulomb * np.sign(dq)
+        return _dyn.friction_torque(self.viscous_friction, self.coulomb_friction, dq)
 
     def inverse_dynamics(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
         """Joint torques τ = M(q) q̈ + C(q, q̇) q̇ + g(q) + friction(q̇).

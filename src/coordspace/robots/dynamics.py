@@ -26,7 +26,7 @@ from coordspace.robots.kinematics import _as_configurations, absolute_angles
 if TYPE_CHECKING:
     from coordspace.robots.arm import PlanarArm
 
-__all__ = ["ArmLinks", "LinkFrames", "coefficients", "mass_matrix", "rnea"]
+__all__ = ["ArmLinks", "LinkFrames", "coefficients", "friction_torque", "mass_matrix", "rnea"]
 
 
 class ArmLinks(NamedTuple):
@@ -113,6 +113,12 @@ def rnea(
         force = inertial + force
         tau[:, j] = moment
     return tau[0] if single else tau
+
+
+def friction_torque(viscous: object, coulomb: object, dq: np.ndarray) -> np.ndarray:
+    """Friction torques b q̇ + c sign(q̇) [N m], shape of ``dq`` (b, c per joint)."""
+    dq = np.asarray(dq, dtype=float)
+    return np.asarray(viscous) * dq + np.asarray(coulomb) * np.sign(dq)
 
 
 def mass_matrix(arm: PlanarArm, q: np.ndarray) -> np.ndarray:

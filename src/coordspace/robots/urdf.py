@@ -32,6 +32,7 @@ import pinocchio as pin
 
 from coordspace.exceptions import ModelError
 from coordspace.robots.capsules import Capsule
+from coordspace.robots.dynamics import friction_torque
 from coordspace.robots.limits import as_bounds, as_per_joint, finite_number
 from coordspace.robots.urdf_file import (
     UrdfJoint,
@@ -421,9 +422,7 @@ class UrdfArm:
 
     def friction(self, dq: np.ndarray) -> np.ndarray:
         """Friction torques b q̇ + c sign(q̇) [N m], shape of ``dq``."""
-        dq = np.asarray(dq, dtype=float)
-        return (np.asarray(self.viscous_friction) * dq
-                + np.asarray(self.coulomb_friction) * np.sign(dq))
+        return friction_torque(self.viscous_friction, self.coulomb_friction, dq)
 
     def inverse_dynamics(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
         """Joint torques τ = M q̈ + C q̇ + g + friction (pinocchio RNEA) [N m].
