@@ -6,9 +6,8 @@ reads them from YAML files. A scenario is planar (two :class:`~coordspace.robots
 along 2-D paths) or 3-D (two arms from URDF, :class:`~coordspace.robots.urdf.UrdfArm`, along
 3-D tool paths with orientation, :class:`~coordspace.paths.path3d.Path3D`); each task's
 :attr:`RobotTask.joint_path` is an :class:`~coordspace.paths.joint.ArmPath` either way (the
-robot interface the pipeline uses). The coordination space, time scaling and the planner
-take either kind; plan folders (figures, exports, verification) planar scenarios only for
-now (:meth:`Scenario.require_planar`).
+robot interface the pipeline uses). The coordination space, time scaling, the planner,
+the plan folders and the verifier take either kind.
 """
 
 from __future__ import annotations
@@ -141,17 +140,6 @@ class Scenario:
     def dimension(self) -> int:
         """2 for planar arms, 3 for arms from URDF."""
         return 2 if self.robots[0].planar else 3
-
-    def require_planar(self, what: str) -> None:
-        """Refuse a 3-D scenario where only planar arms are supported yet.
-
-        Raises:
-            ModelError: The scenario's arms come from URDF.
-        """
-        if self.dimension != 2:
-            raise ModelError("robots", "arms from URDF (3-D)",
-                             f"must be planar for {what} in this version (arms from URDF: "
-                             "`coordspace check`, `coordspace map` and coordspace.planning.plan)")
 
     @property
     def arms(self) -> tuple[PlanarArm, PlanarArm]:

@@ -123,7 +123,7 @@ def _cli(*args) -> subprocess.CompletedProcess:
                           text=True, timeout=300)
 
 
-def test_check_and_map_take_3d_arms_and_plan_refuses_them_in_one_line(tmp_path):
+def test_check_and_map_take_3d_arms(tmp_path):
     out = _cli("check", str(EXAMPLE))
     assert out.returncode == 0, out.stderr
     text = out.stdout
@@ -135,11 +135,6 @@ def test_check_and_map_take_3d_arms_and_plan_refuses_them_in_one_line(tmp_path):
     assert out.returncode == 0, out.stderr
     assert "a monotone collision-free curve from (0, 0) to (1, 1): exists" in out.stdout
     assert (tmp_path / "m" / "cspace.png").is_file()
-    out = _cli("plan", str(EXAMPLE), "-o", str(tmp_path / "p"))
-    assert out.returncode == 2, (out.stdout, out.stderr)
-    lines = out.stderr.strip().splitlines()
-    assert len(lines) == 1 and "must be planar for plan folders" in lines[0], lines
-    assert "Traceback" not in out.stderr and not (tmp_path / "p").exists()
 
 
 def test_models_lists_the_bundled_models_and_their_files():

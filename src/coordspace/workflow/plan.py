@@ -93,7 +93,6 @@ def plan_along(scenario: Scenario, curve, method: str | None = None,
     from coordspace.timing import time_scale
 
     started = time.perf_counter()
-    scenario.require_planar("plan folders (figures, exports, verification)")
     c = scenario.coordination
     space = CoordinationSpace(scenario)
     space.check_endpoints()
@@ -129,8 +128,6 @@ def plan_scenario(scenario: Scenario, *, method: str | None = None,
     from coordspace.cspace import decided_clearance
     from coordspace.planning import plan
     from coordspace.timing import CoordinationCurve
-
-    scenario.require_planar("plan folders (figures, exports, verification)")
 
     started = time.perf_counter()
     c = scenario.coordination
