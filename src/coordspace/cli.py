@@ -174,7 +174,8 @@ def _cmd_report(args: argparse.Namespace) -> int:
 def _cmd_demo(args: argparse.Namespace) -> int:
     from coordspace.workflow.demo import run_demo
 
-    result = run_demo(Path(args.output), budget=_budget(args),
+    out = args.output or ("coordspace-demo-3d" if args.three_d else "coordspace-demo")
+    result = run_demo(Path(out), three_d=args.three_d, budget=_budget(args),
                       progress=_ProgressBar("demo"))
     if not result.passed:
         print("coordspace: demo: checks failed: " + "; ".join(result.failures),
@@ -296,9 +297,12 @@ def build_parser() -> argparse.ArgumentParser:
     verify.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                         help="show the traceback of an internal error")
     verify.set_defaults(func=_cmd_verify)
-    demo = sub.add_parser("demo", help="run the embedded two-SCARA demo")
-    demo.add_argument("-o", "--output", default="coordspace-demo",
-                      help="output folder (default: ./coordspace-demo/)")
+    demo = sub.add_parser("demo", help="run the embedded two-SCARA demo (--3d: two UR5e arms)")
+    demo.add_argument("--3d", dest="three_d", action="store_true",
+                      help="the 3-D demo: two UR5e arms from URDF on one table")
+    demo.add_argument("-o", "--output", default=None,
+                      help="output folder (default: ./coordspace-demo/, with --3d "
+                           "./coordspace-demo-3d/)")
     _force(demo)
     demo.set_defaults(func=_cmd_demo)
     return parser

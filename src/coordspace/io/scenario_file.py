@@ -309,7 +309,12 @@ def load_scenario(path: str | Path) -> Scenario:
     return scenario_from_dict(read_yaml_file(path), str(Path(path)))
 
 
-def demo_scenario_path() -> Path:
-    """Path of the embedded demo scenario ``two_scara.yaml`` (package data)."""
-    return Path(str(resources.files("coordspace") / "data" / "two_scara.yaml"))
+def demo_scenario_path(three_d: bool = False) -> Path:
+    """Path of an embedded demo scenario (package data).
+
+    ``two_scara.yaml`` (the planar demo), or ``two_ur5e.yaml`` with ``three_d`` (two UR5e
+    arms from URDF on one table, the 3-D demo).
+    """
+    name = "two_ur5e.yaml" if three_d else "two_scara.yaml"
+    return Path(str(resources.files("coordspace") / "data" / name))
 

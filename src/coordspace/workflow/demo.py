@@ -1,9 +1,11 @@
-"""The embedded demo: two SCARA arms on crossing paths, end to end, into one folder.
+"""The embedded demos, end to end, into one folder.
 
-One run: the workspace figure, the coordination-space map (with the paper's analytic GL1
-beside the exact map), the paper's curve s2 = s1² timed exactly, the planner's coordination
-(planned once), its exports, its independent verification, one animation and the report. The
-folder is written whole or not at all.
+The planar demo (two SCARA arms on crossing paths) writes in one run: the workspace figure,
+the coordination-space map (with the paper's analytic GL1 beside the exact map), the paper's
+curve s2 = s1² timed exactly, the planner's coordination (planned once), its exports, its
+independent verification, one animation and the report. The 3-D demo (``three_d``: two UR5e
+arms from URDF on one table, tool paths crossing in an X) writes the same but for the
+paper's planar parts (GL1, the curve s2 = s1²). The folder is written whole or not at all.
 """
 
 from __future__ import annotations
@@ -30,7 +32,8 @@ def _write_workspace(scenario, folder: Path) -> None:
     from coordspace.io.atomic import save_figure
     from coordspace.viz import plot_workspace
 
-    fig, ax = plt.subplots(figsize=(6, 6))
+    fig = plt.figure(figsize=(6, 6))
+    ax = fig.add_subplot(projection="3d" if scenario.dimension == 3 else None)
     plot_workspace(scenario, positions=((0.0, 0.0), (1.0, 1.0)), ax=ax)
     save_figure(fig, folder / "workspace.png")
     plt.close(fig)
@@ -74,10 +77,12 @@ def _map_part(scenario, folder: Path, budget: Budget, say: Callable[[str], None]
                                   check_npz=True, extra_bytes_per_cell=MAP_FIGURE_BYTES)
     for line in map_lines(cmap):
         say(line)
-    curves = {"s2 = s1 (straight)": lambda x: (x, x),
-              "s2 = s1² (the paper's)": lambda x: (x, x**2)}
+    curves = {"s2 = s1 (straight)": lambda x: (x, x)}
+    if scenario.dimension == 2:
+        curves["s2 = s1² (the paper's)"] = lambda x: (x, x**2)
     _say_clearances(scenario, cmap, curves, say)
-    _say_gl1_comparison(scenario, cmap, say)
+    if scenario.dimension == 2:
+        _say_gl1_comparison(scenario, cmap, say)
     gl1, note = gl1_region_or_note(scenario, DEMO_RESOLUTION)
     if gl1 is None:
         say(gl1_line(gl1, note))
@@ -89,8 +94,8 @@ def _plan_part(scenario, folder: Path, text: str, budget: Budget,
                say: Callable[[str], None]) -> ReportOutcome:
     """The planned part of the demo; returns the report.
 
-    The paper's curve timed, the planner's coordination, its exports, their independent
-    verification, the animation and the report.
+    The paper's curve timed (planar demo), the planner's coordination, its exports, their
+    independent verification, the animation and the report.
     """
     from coordspace.text import plan_lines
     from coordspace.timing import CoordinationCurve
@@ -100,10 +105,13 @@ def _plan_part(scenario, folder: Path, text: str, budget: Budget,
     from coordspace.workflow.plan import plan_along, plan_scenario
     from coordspace.workflow.report import report_outcome
 
-    paper = plan_along(scenario, CoordinationCurve.from_expression("s1**2"), budget=budget)
-    for line in plan_lines(paper):
-        say(line)
-    say("the planner (coordination: auto) beside the paper's s2 = s1²:")
+    if scenario.dimension == 2:
+        paper = plan_along(scenario, CoordinationCurve.from_expression("s1**2"), budget=budget)
+        for line in plan_lines(paper):
+            say(line)
+        say("the planner (coordination: auto) beside the paper's s2 = s1²:")
+    else:
+        say("the planner (coordination: auto):")
     auto = replace(scenario, coordination=replace(scenario.coordination, curve=None))
     outcome = plan_scenario(auto, budget=budget, progress=progress)
     say(outcome.planned.table())
@@ -137,10 +145,17 @@ def _planned_text(text: str) -> str:
     return text.replace(DEMO_CURVE_LINE, PLANNED_CURVE_LINE)
 
 
-def run_demo(out: str | Path, *, budget: Budget = DEFAULT_BUDGET,
+def run_demo(out: str | Path, *, three_d: bool = False, budget: Budget = DEFAULT_BUDGET,
              progress: Callable[[float, str], None] | None = None,
              say: Callable[[str], None] = print) -> ReportOutcome:
     """Run the demo into folder ``out``; ``say`` receives each line of its account.
+
+    Args:
+        out: The folder (written whole or not at all).
+        three_d: The 3-D demo (two UR5e arms from URDF) instead of the planar one.
+        budget: Limits (memory, output sizes, the plan's duration).
+        progress: The planner's progress callback.
+        say: Receives each line of the demo's account.
 
     Returns:
         The report written into ``out`` and its checks (``passed``).
@@ -155,11 +170,16 @@ def run_demo(out: str | Path, *, budget: Budget = DEFAULT_BUDGET,
     from coordspace.io.summary import scenario_summary
 
     out = Path(out)
-    source = demo_scenario_path()
-    text = _planned_text(source.read_text(encoding="utf-8"))
+    source = demo_scenario_path(three_d)
+    text = source.read_text(encoding="utf-8")
     scenario = load_scenario(source)
-    say("coordspace demo: two SCARA arms on crossing straight paths "
-        "(a reconstruction of Lee & Bien's example)")
+    if three_d:  # its file leaves the coordination to the planner already
+        say("coordspace demo --3d: two UR5e arms from URDF on one table, their tool paths "
+            "crossing in an X")
+    else:
+        text = _planned_text(text)
+        say("coordspace demo: two SCARA arms on crossing straight paths "
+            "(a reconstruction of Lee & Bien's example)")
     say(scenario_summary(scenario))
     with staged_folder(out) as folder:
         write_text(folder / "scenario.yaml", text)
