@@ -18,7 +18,10 @@ continuous=False)`` finds exactly our duration (it applies no other constraint o
 
 toppra is used as documented (``JointTorqueConstraint`` with an inverse-dynamics callback:
 pinocchio RNEA per gridpoint, stacked for both arms; ``JointVelocityConstraint``; the default
-solver, seidel), on a geometric path that returns our exact q(σ), q′(σ), q″(σ).
+solver, seidel), on a geometric path that returns our exact q(σ), q′(σ), q″(σ). The targets
+are judged against toppra with a lean callback (``pin.rnea`` on each arm's model, what a
+toppra user writes); toppra with ``UrdfArm.inverse_dynamics`` as its callback (input checks
+and a friction term per call, as the 2-D benchmark's callback) is printed beside it.
 
 What is timed. The joint paths' inverse kinematics (Newton refinement and the exact θ′, θ″ of
 both UR5e at the knots) is the same input for both and not part of the time scaling: it is
