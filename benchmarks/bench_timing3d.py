@@ -29,7 +29,9 @@ evaluated once per grid before timing and reported on its own ("path IK"). Ours 
 ``CoupledSystem.evaluate`` (curve, chain rule, ``UrdfArm.coefficients`` for a, b, c) +
 ``linear_constraints`` + ``solve_reachability``; toppra times building the ``TOPPRA``
 instance + ``compute_parameterization`` (its coefficients through the callback, then its
-passes). Each is repeated and the median reported; the ratio target (≥ 30x) is at N = 1000.
+passes). Each is repeated (the garbage collected before each call and off during it, as
+``timeit``; ours and toppra's calls in turn) and the median reported; the ratio target
+(≥ 30x) is at N = 1000.
 
 toppra shrinks each forward step by min(1e-8, 1e-4 x) (its TINY); "|dT| no shrink" sets TINY =
 1e-13 to show that both solve the same discretised problem.
@@ -40,6 +42,7 @@ Run: python benchmarks/bench_timing3d.py [--repeats R]
 from __future__ import annotations
 
 import argparse
+import gc
 import statistics
 import sys
 import time
@@ -175,13 +178,24 @@ def duration(sigma, sd):
     return float(np.sum(2 * np.diff(sigma) / (sd[:-1] + sd[1:])))
 
 
+def _call(fn):
+    """Wall time [s] of one call and its result, as timeit: collected before, no GC during."""
+    gc.collect()
+    gc.disable()
+    try:
+        t0 = time.perf_counter()
+        out = fn()
+        return time.perf_counter() - t0, out
+    finally:
+        gc.enable()
+
+
 def timed(fn, repeats):
     """Median and best wall time [s] of ``repeats`` calls, and the last result."""
     times, out = [], None
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
+        t, out = _call(fn)
+        times.append(t)
     return statistics.median(times), min(times), out
 
 
@@ -190,9 +204,8 @@ def interleaved(fns, repeats):
     times, outs = [[] for _ in fns], [None] * len(fns)
     for _ in range(repeats):
         for k, fn in enumerate(fns):
-            t0 = time.perf_counter()
-            outs[k] = fn()
-            times[k].append(time.perf_counter() - t0)
+            t, outs[k] = _call(fn)
+            times[k].append(t)
     return [(statistics.median(t), min(t), o) for t, o in zip(times, outs, strict=True)]
 
 
