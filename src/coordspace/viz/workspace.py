@@ -191,16 +191,27 @@ def plot_workspace(
 ):
     """Both robots' paths, with the arms drawn at the given (s1, s2) positions.
 
+    A 3-D scenario (``scenario.dimension == 3``, arms from URDF) is drawn in 3-D by
+    :func:`coordspace.viz.workspace3d.plot_workspace_3d`: ``ax`` must then be a 3-D axes
+    (``fig.add_subplot(projection="3d")``), or None for a new figure with one.
+
     Args:
         scenario: The scenario.
         positions: (s1, s2) pairs at which to draw the arms; default start and goal.
-        ax: Matplotlib axes; a new figure when None.
+        ax: Matplotlib axes (3-D for a 3-D scenario); a new figure when None.
 
     Returns:
         The list of artists drawn.
+
+    Raises:
+        ModelError: A 2-D axes for a 3-D scenario.
     """
     import matplotlib.pyplot as plt
 
+    if scenario.dimension == 3:
+        from coordspace.viz.workspace3d import plot_workspace_3d
+
+        return plot_workspace_3d(scenario, positions, ax)
     check_glyphs(scenario.name, *(task.name for task in scenario.robots))
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 6))
