@@ -42,6 +42,7 @@ Run: python benchmarks/bench_timing3d.py [--repeats R]
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import gc
 import statistics
 import sys
@@ -169,7 +170,9 @@ def toppra_problem(system, sigma, path, lean=True):
     torque = constraint.JointTorqueConstraint(
         inverse_dynamics(system, lean), tau, np.zeros(len(tau)),
         discretization_scheme=constraint.DiscretizationType.Interpolation)
-    cons = [constraint.JointVelocityConstraint(vel), torque, PathSpeedConstraint(system)]
+    cons = [constraint.JointVelocityConstraint(vel), torque]
+    if np.any(np.isfinite(lim.path_speed)):
+        cons.append(PathSpeedConstraint(system))
     return algo.TOPPRA(cons, path, gridpoints=sigma, solver_wrapper="seidel")
 
 
@@ -226,9 +229,14 @@ def check_constraint_set(system):
         raise SystemExit(f"this benchmark does not give toppra: {', '.join(extra)}")
 
 
-def run_grid(scenario, n, repeats):
-    """Every figure at N = n knots (a fresh system, its joint paths memoised)."""
+def run_grid(scenario, n, repeats, path_speed=True):
+    """Every figure at N = n knots (a fresh system, its joint paths memoised).
+
+    ``path_speed=False``: the variant without the tools' path-speed limits, on both sides.
+    """
     system = CoupledSystem(scenario, as_curve(CURVE))
+    if not path_speed:
+        system.limits = dataclasses.replace(system.limits, path_speed=np.full(2, np.inf))
     raw = system.paths
     system.paths = tuple(CachedPath(p) for p in raw)
     sigma = np.linspace(0.0, 1.0, n)
@@ -278,14 +286,14 @@ def run_grid(scenario, n, repeats):
     if hits < 2 * repeats:
         raise SystemExit(f"the joint paths' memo was missed ({hits} hits): timings invalid")
     ts = time_scale(scenario, system.curve, method="reachability", gridpoints=n,
-                    continuous=False)
+                    continuous=False) if path_speed else None
     _, which = velocity_bound(smp, lim)
     top_setup, top_solve = (statistics.median(x) for x in zip(*split[True][:reps], strict=True))
     return dict(
         n=n, T=sol.duration, T_top=duration(sigma, sd), T_exact=duration(sigma, sd_exact),
-        T_ts=ts.duration, ours=t_ours, ours_best=b_ours, top=t_top, top_best=b_top,
-        top_arm=t_arm, top_setup=top_setup, top_solve=top_solve, ik=t_ik, eval=t_eval,
-        coef=t_coef, lin=t_lin, solve=t_solve,
+        T_ts=ts.duration if ts else np.nan, ours=t_ours, ours_best=b_ours, top=t_top,
+        top_best=b_top, top_arm=t_arm, top_setup=top_setup, top_solve=top_solve, ik=t_ik,
+        eval=t_eval, coef=t_coef, lin=t_lin, solve=t_solve,
         binding=np.bincount(which + 1, minlength=len(lim.torque_upper) + 3))
 
 
@@ -352,6 +360,15 @@ def main() -> int:
           f"callback {r['top_arm'] * 1e3:.1f} ms: {r['top_arm'] / r['ours']:.1f}x "
           f"({'PASS' if r['top_arm'] / r['ours'] >= TARGET_SPEEDUP else 'FAIL'}); with the "
           f"shared path IK ({r['ik'] * 1e3:.0f} ms) added to both: {end_to_end:.1f}x")
+    v = run_grid(scenario, 1000, args.repeats, path_speed=False)
+    b = v["binding"]
+    print(f"variant without the path-speed limits (both sides), N = 1000: joint speed is the "
+          f"velocity bound at {b[1:-2].sum()} of {b.sum()} knots; T ours "
+          f"{v['T']:.10f} s, toppra {v['T_top']:.10f} s, |dT| {abs(v['T'] - v['T_top']):.1e} s"
+          f" ({abs(v['T'] - v['T_exact']):.1e} no shrink: "
+          f"{'PASS' if abs(v['T'] - v['T_top']) <= TARGET_DT else 'FAIL'}); ours "
+          f"{v['ours'] * 1e3:.2f} ms, toppra {v['top'] * 1e3:.1f} ms: "
+          f"{v['top'] / v['ours']:.1f}x")
     return 0
 
 
