@@ -2,8 +2,10 @@
 
 A :class:`UrdfArm` wraps a pinocchio model built from a URDF file: one serial chain of
 revolute joints (``continuous`` counts as revolute; prismatic, floating, planar and mimic
-joints are refused). Every forward kinematics, Jacobian, J̇q̇, mass matrix, inverse (RNEA) and
-forward (ABA) dynamics value comes from pinocchio; nothing is re-derived here.
+joints are refused). Mass matrix, inverse (RNEA) and forward (ABA) dynamics come from
+pinocchio. Forward kinematics, the TCP Jacobian and J̇q̇ read the chain from the pinocchio
+model once and evaluate it over all configurations at once in compiled kernels
+(:mod:`coordspace.robots.urdf_kinematics`, tested against pinocchio to 1e-12).
 
 Frames. Pinocchio works in the robot's base frame (the URDF root link); the arm's ``base`` is
 the 4×4 pose of that frame in the WORLD frame, from ``xyz`` [m] and ``rpy`` [rad]
@@ -31,6 +33,7 @@ import numpy as np
 import pinocchio as pin
 
 from coordspace.exceptions import ModelError
+from coordspace.robots import urdf_kinematics as kin
 from coordspace.robots.capsules import Capsule
 from coordspace.robots.dynamics import friction_torque
 from coordspace.robots.limits import as_bounds, as_per_joint, finite_number
@@ -40,6 +43,7 @@ from coordspace.robots.urdf_file import (
     read_urdf,
     rpy_matrix,
 )
+from coordspace.robots.urdf_kinematics import frame_point
 
 __all__ = ["TcpPose", "UrdfArm", "rpy_matrix"]
 
@@ -54,6 +58,12 @@ class TcpPose(NamedTuple):
 
 def _readonly(a: np.ndarray) -> np.ndarray:
     a = np.asarray(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+def _readonly_int(a: object) -> np.ndarray:
+    a = np.array(a, dtype=np.int64)
     a.setflags(write=False)
     return a
 
@@ -174,6 +184,8 @@ class UrdfArm:
         set_(self, "_model0", model0)
         set_(self, "_data", model.createData())
         set_(self, "_data0", model0.createData())
+        set_(self, "_chain", kin.chain_from_model(model, self.base))
+        set_(self, "_tcp_point", frame_point(model, self._tcp_id))
         self._set_limits([urdf_joints[jn] for jn in names], torque_limits, joint_limits,
                          joint_velocity_limits, joint_acceleration_limits, no_load_speeds)
         set_(self, "viscous_friction", as_per_joint(
@@ -261,17 +273,14 @@ class UrdfArm:
                 raise ModelError(f"{self.name}.capsules[{i}].link", cap.frame,
                                  f"must be a link of the URDF, one of {frames}")
         object.__setattr__(self, "capsules", tuple(capsules))
-        # each capsule's ends in the frame of the joint that carries it, for one pass per q
+        # each capsule's ends in the frame of the joint that carries it (0: the base)
         joints, ends = [], []
         for cap in capsules:
             frame = self.model.frames[self.model.getFrameId(cap.frame)]
             joints.append(frame.parentJoint)
             ends.append([frame.placement.act(np.asarray(p, dtype=float))
                          for p in (cap.a, cap.b)])
-        used = sorted(set(joints))
-        object.__setattr__(self, "_capsule_joints", tuple(used))
-        object.__setattr__(self, "_capsule_slots", np.array([used.index(j) for j in joints],
-                                                            dtype=int))
+        object.__setattr__(self, "_capsule_joints", _readonly_int(joints))
         object.__setattr__(self, "_capsule_ends",
                            _readonly(np.array(ends, dtype=float).reshape(-1, 2, 3)))
 
@@ -308,16 +317,6 @@ class UrdfArm:
             raise ModelError(f"{self.name}.frame", frame, "must be a frame of the URDF")
         return self.model.getFrameId(frame)
 
-    def _to_world(self, vec6: np.ndarray) -> np.ndarray:
-        """Rotate [linear; angular] rows (N, 6) from base to world axes."""
-        rot = self.base[:3, :3]
-        return np.concatenate((vec6[:, :3] @ rot.T, vec6[:, 3:] @ rot.T), axis=1)
-
-    def _jacobian_to_world(self, jac: np.ndarray) -> np.ndarray:
-        """Rotate [linear; angular] blocks of Jacobians (N, 6, n) from base to world axes."""
-        rot = self.base[:3, :3]
-        return np.concatenate((rot @ jac[:, :3], rot @ jac[:, 3:]), axis=1)
-
     # ----------------------------------------------------------------- kinematics
     def frame_pose(self, q: np.ndarray, frame: str | None = None) -> TcpPose:
         """World pose of a frame of the model (default the TCP).
@@ -331,15 +330,8 @@ class UrdfArm:
         """
         q2, single = self._configs(q)
         fid = self._frame_id(frame)
-        model, data = self.model, self._data
-        pos, rot = np.empty((len(q2), 3)), np.empty((len(q2), 3, 3))
-        for i, qi in enumerate(q2):
-            pin.forwardKinematics(model, data, qi)
-            placement = pin.updateFramePlacement(model, data, fid)
-            pos[i], rot[i] = placement.translation, placement.rotation
-        base_r, base_p = self.base[:3, :3], self.base[:3, 3]
-        pos = pos @ base_r.T + base_p
-        rot = base_r @ rot
+        point = self._tcp_point if fid == self._tcp_id else frame_point(self.model, fid)
+        pos, rot = kin.frame_pose(self._chain, point, q2)
         return TcpPose(pos[0], rot[0]) if single else TcpPose(pos, rot)
 
     def tcp_pose(self, q: np.ndarray) -> TcpPose:
@@ -349,55 +341,40 @@ class UrdfArm:
     def tcp_jacobian(self, q: np.ndarray) -> np.ndarray:
         """TCP Jacobian [linear (m/rad); angular (1)], world-aligned at the TCP, (N, 6, n).
 
-        Pinocchio's ``LOCAL_WORLD_ALIGNED`` frame Jacobian, rotated by the base: ẋ = J q̇ with
-        ẋ = (ṗ, ω) of the TCP in world coordinates.
+        Pinocchio's ``LOCAL_WORLD_ALIGNED`` frame Jacobian in world axes: ẋ = J q̇ with
+        ẋ = (ṗ, ω) of the TCP in world coordinates (computed by
+        :mod:`~coordspace.robots.urdf_kinematics`, checked against pinocchio).
         """
         q2, single = self._configs(q)
-        out = np.empty((len(q2), 6, self.n_joints))
-        for i, qi in enumerate(q2):
-            out[i] = pin.computeFrameJacobian(self.model, self._data, qi, self._tcp_id,
-                                              pin.LOCAL_WORLD_ALIGNED)
-        out = self._jacobian_to_world(out)
+        out = kin.frame_jacobian(self._chain, self._tcp_point, q2)
         return out[0] if single else out
+
+    def tcp_pose_jacobian(self, q: np.ndarray) -> tuple[TcpPose, np.ndarray]:
+        """:meth:`tcp_pose` and :meth:`tcp_jacobian` together, from one pass over the chain."""
+        q2, single = self._configs(q)
+        pos, rot, jac = kin.frame_pose_jacobian(self._chain, self._tcp_point, q2)
+        if single:
+            return TcpPose(pos[0], rot[0]), jac[0]
+        return TcpPose(pos, rot), jac
 
     def tcp_jdot_qdot(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """The acceleration bias J̇(q, q̇) q̇ of the TCP, world-aligned, shape (N, 6).
 
         Linear part: the classical acceleration p̈ at q̈ = 0 [m/s²]; angular part ω̇ at
-        q̈ = 0 [rad/s²] (pinocchio ``getFrameClassicalAcceleration``), so that
-        (p̈, ω̇) = J q̈ + J̇ q̇.
+        q̈ = 0 [rad/s²] (pinocchio's ``getFrameClassicalAcceleration``,
+        ``LOCAL_WORLD_ALIGNED``, in world axes), so that (p̈, ω̇) = J q̈ + J̇ q̇.
         """
         q2, single = self._configs(q)
         dq2, _ = self._configs(dq, "dq")
         if len(dq2) != len(q2):
             raise ModelError(f"{self.name}.dq", np.shape(dq), "must match the shape of q")
-        model, data = self._model0, self._data0
-        zero = np.zeros(self.n_joints)
-        out = np.empty((len(q2), 6))
-        for i, (qi, vi) in enumerate(zip(q2, dq2, strict=True)):
-            pin.forwardKinematics(model, data, qi, vi, zero)
-            acc = pin.getFrameClassicalAcceleration(model, data, self._tcp_id,
-                                                    pin.LOCAL_WORLD_ALIGNED)
-            out[i] = acc.vector
-        out = self._to_world(out)
+        out = kin.frame_jdot_qdot(self._chain, self._tcp_point, q2, dq2)
         return out[0] if single else out
 
     def capsule_points(self, q: np.ndarray) -> np.ndarray:
         """World end points of every capsule's segment [m], shape (N, C, 2, 3) or (C, 2, 3)."""
         q2, single = self._configs(q)
-        model, data = self.model, self._data
-        used = self._capsule_joints
-        rot = np.empty((len(q2), len(used), 3, 3))
-        pos = np.empty((len(q2), len(used), 3))
-        for i, qi in enumerate(q2):
-            pin.forwardKinematics(model, data, qi)
-            for k, joint in enumerate(used):
-                placement = data.oMi[joint]
-                rot[i, k], pos[i, k] = placement.rotation, placement.translation
-        slots = self._capsule_slots
-        out = (np.einsum("ncij,cej->ncei", rot[:, slots], self._capsule_ends)
-               + pos[:, slots, None, :])
-        out = out @ self.base[:3, :3].T + self.base[:3, 3]
+        out = kin.capsule_points(self._chain, self._capsule_joints, self._capsule_ends, q2)
         return out[0] if single else out
 
     # ----------------------------------------------------------------- dynamics
