@@ -54,7 +54,8 @@ class CornerVisit:
         robot: Robot index, 0 or 1.
         robot_name: The robot's name.
         corner: s of the corner.
-        point: The corner's point on the Cartesian path [m], shape (2,).
+        point: The corner's point on the robot's path [m], shape (2,) or (3,) (a 3-D tool
+            path).
         k: First sample of the worst bracketing step (0-based; CSV line k + 2).
         steps: Number of consecutive steps that bracket the corner (> 1: the robot waits).
         t: Crossing instant, linear in s between the step's samples [s].
@@ -91,11 +92,11 @@ class CornerVisit:
 
     def describe(self) -> str:
         """One line: robot, corner, when, and the velocity there."""
-        x, y = self.point
+        point = ", ".join(f"{x:.4f}" for x in self.point)
         wait = f", waits {self.steps} steps" if self.steps > 1 else ""
         velocity = ", ".join(f"{v:.6g}" for v in self.velocity)
         return (f"robot {self.robot + 1} ({self.robot_name}) at its corner s = "
-                f"{self.corner:.9g} ({x:.4f}, {y:.4f}) m{wait}: t ≈ {self.t:.6f} s (step "
+                f"{self.corner:.9g} ({point}) m{wait}: t ≈ {self.t:.6f} s (step "
                 f"{self.k + 2}–{self.k + 3} of the CSV, s = {self.s[0]:.9g} → {self.s[1]:.9g}"
                 f"), q̇ ≈ ({velocity}) rad/s; stopping times {self.stopping_times[0] * 1000:.4g}"
                 f" + {self.stopping_times[1] * 1000:.4g} ms within the step "

@@ -8,8 +8,10 @@ each two of them, plus the exact extremum of the Hermite velocity on every inter
   no-load speeds, :math:`|\tau| \le \tau_{max}(1 - |\dot q|/\omega_0)`;
 * velocity and acceleration: q̇ and q̈ against their bounds;
 * position: q against its limits;
-* path speed: the end effector's Cartesian speed :math:`|J(q)\,\dot q|` against the robot's
-  path-speed limit V (the same as :math:`L\,\dot s \le V` on the path).
+* path speed: the tool's Cartesian speed :math:`|J(q)\,\dot q|` (a planar arm's end
+  effector, an arm from URDF's TCP; J the linear tool Jacobian of
+  :func:`coordspace.verify.tool.tool_jacobian`) against the robot's path-speed limit V (the
+  same as :math:`L\,\dot s \le V` on the path).
 
 Each check gives a **ratio**, 1 on the limit: value / bound on the value's side (bounds contain
 0), the torque's ratio divided by the torque–speed factor, and for positions the distance from
@@ -54,10 +56,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from coordspace.exceptions import ModelError
-from coordspace.robots.arm import PlanarArm
 from coordspace.scenario import RobotTask
 from coordspace.verify.interpolation import DenseMotion, dense_motion, velocity_extrema
 from coordspace.verify.plan_file import PlannedMotion, RobotMotion
+from coordspace.verify.tool import tool_jacobian
 
 __all__ = ["JUMP_OVERSHOOT", "LIMIT_KINDS", "LimitAudit", "LimitRatio", "audit_limits"]
 
@@ -187,7 +189,7 @@ def _robot_ratios(task: RobotTask, t: np.ndarray, robot: RobotMotion, dense: Den
     ``allowance`` is what the interpolant's error at an acceleration jump explains of the
     ratio between samples (see the module notes), 0 elsewhere.
     """
-    arm: PlanarArm = task.arm
+    arm = task.arm
     h = np.diff(t)[:, None]
     jump = np.diff(robot.ddq, axis=0)  # (N − 1, n)
     error = JUMP_OVERSHOOT * h * np.abs(jump)  # [rad/s] per step and joint
@@ -230,11 +232,14 @@ def _robot_ratios(task: RobotTask, t: np.ndarray, robot: RobotMotion, dense: Den
         out["position"] = (ratio, dense.q, np.where(dense.q >= middle, hi, lo), dense.t,
                            dense.at_sample, 0.0)
     if task.path_speed_limit is not None:
-        speed = np.linalg.norm(np.einsum("kij,kj->ki", arm.jacobian(dense.q), dense.dq), axis=1)
+        speed = np.linalg.norm(np.einsum("kij,kj->ki", tool_jacobian(arm, dense.q), dense.dq),
+                               axis=1)
         limit = np.full_like(speed, task.path_speed_limit)
         cartesian = np.maximum(  # |J Δq̈| at either end of each step [m/s²]
-            np.linalg.norm(np.einsum("kij,kj->ki", arm.jacobian(robot.q[:-1]), jump), axis=1),
-            np.linalg.norm(np.einsum("kij,kj->ki", arm.jacobian(robot.q[1:]), jump), axis=1))
+            np.linalg.norm(np.einsum("kij,kj->ki", tool_jacobian(arm, robot.q[:-1]), jump),
+                           axis=1),
+            np.linalg.norm(np.einsum("kij,kj->ki", tool_jacobian(arm, robot.q[1:]), jump),
+                           axis=1))
         allowance = _per_instant(JUMP_OVERSHOOT * h[:, 0] * cartesian, per_interval)
         out["path_speed"] = (speed[:, None] / task.path_speed_limit, speed[:, None],
                              limit[:, None], dense.t, dense.at_sample,

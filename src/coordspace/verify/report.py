@@ -2,10 +2,12 @@
 
 It reads only the folder's ``scenario.yaml``, ``trajectory.csv`` (and ``summary.json`` for the
 export rate) and uses only the robot models, the paths and the geometry kernels, never the
-planner's objects. The checks (``docs/verification.md`` gives each tolerance and why):
+planner's objects. Planar arms and arms from URDF take the same checks, through the robot
+interface (:class:`~coordspace.robots.protocol.Robot`) and the tool's view of
+:mod:`coordspace.verify.tool`. The checks (``docs/verification.md`` gives each tolerance and why):
 
-1. consistency: torques equal inverse dynamics, joints lie on the paths, the task completes
-   (:mod:`coordspace.verify.consistency`);
+1. consistency: torques equal inverse dynamics, joints lie on the paths (a 6-joint arm's TCP
+   in position and orientation), the task completes (:mod:`coordspace.verify.consistency`);
 2. limits: every limit in continuous time (:mod:`coordspace.verify.limits`);
 3. steps: each step between samples is possible: its mean acceleration within what the
    torque limits allow, Δq consistent with the velocities, no step longer than the export
@@ -42,6 +44,7 @@ from coordspace.verify.simulate import (
     simulate_open_loop,
 )
 from coordspace.verify.steps import StepReport, check_steps, step_ranges
+from coordspace.verify.tool import tool_name
 
 __all__ = ["VerificationReport", "verify_plan"]
 
@@ -75,6 +78,7 @@ class VerificationReport:
             (drift reported only).
         drift_rule: How ``drift_tolerance`` was set (the rule of the export rate, or given).
         seconds: Wall time of the verification [s].
+        tools: What each robot's tool is called in messages (``end effector``, ``TCP``).
     """
 
     directory: Path
@@ -92,6 +96,7 @@ class VerificationReport:
     drift_tolerance: float | None
     drift_rule: str
     seconds: float
+    tools: tuple[str, str] = ("end effector", "end effector")
 
     @property
     def drift_passed(self) -> bool:
@@ -115,8 +120,14 @@ class VerificationReport:
                        f"{dyn.value:.3g} of the torque limit at {dyn.where} (tolerance "
                        f"{dyn.tolerance:.3g})")
         if not path.passed:
-            out.append(f"path: the end effector of q is {path.value * 1000:.6g} mm from its "
-                       f"path at s, {path.where} (tolerance {path.tolerance * 1000:.3g} mm)")
+            out.append(f"path: the {self.tools[path.robot]} of q is {path.value * 1000:.6g} mm "
+                       f"from its path at s, {path.where} (tolerance "
+                       f"{path.tolerance * 1000:.3g} mm)")
+        turn = self.consistency.orientation
+        if turn is not None and not turn.passed:
+            out.append(f"orientation: the TCP of q is turned {turn.value:.6g} rad "
+                       f"({math.degrees(turn.value):.4g}°) from its path's orientation at s, "
+                       f"{turn.where} (tolerance {turn.tolerance:.3g} rad)")
         if not self.consistency.completes_task:
             out.append(f"task: the motion runs from s = {self.consistency.start_s} to "
                        f"{self.consistency.end_s}, not from (0, 0) to (1, 1)")
@@ -140,7 +151,8 @@ class VerificationReport:
         if not self.drift_passed:
             for r, d in enumerate(self.drift.robots, start=1):
                 if d.max_path_drift > self.drift_tolerance:  # type: ignore[operator]
-                    out.append(f"drift: robot {r} ({d.robot})'s open-loop end effector leaves "
+                    out.append(f"drift: robot {r} ({d.robot})'s open-loop {self.tools[r - 1]} "
+                               "leaves "
                                f"its path by {d.max_path_drift * 1000:.4g} mm at t = "
                                f"{d.time_of_max_path_drift:.6f} s (tolerance "
                                f"{self.drift_tolerance * 1000:.4g} mm, "  # type: ignore[operator]
@@ -159,6 +171,11 @@ class VerificationReport:
             f"({c.dynamics.where})",
             f"  path: |FK(q) − G(s)| ≤ {c.path.value * 1000:.3g} mm ({c.path.where}); "
             f"s from {c.start_s} to {c.end_s}",
+        ]
+        if c.orientation is not None:
+            out.append(f"  orientation: ∠(R(q), R(s)) ≤ {c.orientation.value:.3g} rad "
+                       f"({c.orientation.where})")
+        out += [
             f"  limits ({lim.instants} instants per robot; tolerance {lim.tolerance:g} at the "
             f"samples, {lim.interpolation_tolerance:g} between):",
         ]
@@ -180,7 +197,9 @@ class VerificationReport:
             out.append(f"    robot {r} ({d.robot}): from the path ≤ {d.max_path_drift * 1000:.4g} "
                        f"mm ({d.end_path_drift * 1000:.4g} mm at the end); from the plan ≤ "
                        f"{d.max_tracking_drift * 1000:.4g} mm ({d.end_tracking_drift * 1000:.4g}"
-                       " mm at the end)")
+                       " mm at the end)" + ("" if d.rotation_tracking is None else
+                                            f", TCP rotation ≤ {d.max_rotation_tracking:.3g} "
+                                            "rad"))
         out += [f"  FAILED: {reason}" for reason in self.reasons]
         return out
 
@@ -192,6 +211,7 @@ def verify_plan(
     tolerance: float = 1e-6,
     interpolation_tolerance: float = 1e-3,
     path_tolerance: float = 1e-6,
+    orientation_tolerance: float = 1e-6,
     per_interval: int = 16,
     drift_tolerance: float | str | None = "auto",
     method: str = "DOP853",
@@ -208,7 +228,9 @@ def verify_plan(
         tolerance: Relative tolerance of the limits at the samples and of the torques
             against inverse dynamics.
         interpolation_tolerance: Relative tolerance of the limits between samples.
-        path_tolerance: Largest distance of the planned end effector from its path point [m].
+        path_tolerance: Largest distance of the planned tool from its path point [m].
+        orientation_tolerance: Largest angle of the planned TCP's rotation from its path's
+            [rad] (6-joint arms from URDF).
         per_interval: Instants per sample interval in the limit audit.
         drift_tolerance: Largest open-loop drift from the path that passes [m]; ``"auto"``
             (default): :func:`~coordspace.verify.simulate.default_drift_tolerance` of the
@@ -235,8 +257,8 @@ def verify_plan(
     step(0.0, "reading the plan")
     motion = load_plan(directory, require_manifest=require_manifest)
     logger.info("read %s: %d samples over %.6g s", directory, motion.n_samples, motion.duration)
-    checks = _static_checks(motion, step, tolerance, interpolation_tolerance, path_tolerance,
-                            per_interval)
+    checks = _static_checks(motion, step, tolerance, interpolation_tolerance,
+                            (path_tolerance, orientation_tolerance), per_interval)
     drift = simulate_open_loop(
         motion, method=method, rtol=rtol, atol=atol,
         progress=lambda f, m: step(0.1 + 0.9 * f, m))
@@ -245,7 +267,7 @@ def verify_plan(
     return VerificationReport(
         Path(directory), motion.scenario.name, (motion.robots[0].name, motion.robots[1].name),
         motion.duration, motion.n_samples, motion.rate_hz, *checks, drift, tolerance_m, rule,
-        time.perf_counter() - start)
+        time.perf_counter() - start, tuple(tool_name(arm) for arm in motion.scenario.arms))
 
 
 def _clamped(progress: Progress | None) -> Progress:
@@ -269,11 +291,16 @@ class _StaticChecks(NamedTuple):
 
 
 def _static_checks(motion: PlannedMotion, step: Progress, tolerance: float,
-                   interpolation_tolerance: float, path_tolerance: float,
+                   interpolation_tolerance: float, path_tolerances: tuple[float, float],
                    per_interval: int) -> _StaticChecks:
-    """Checks 1–5 of the module notes (all but the drift), reported to ``step`` up to 0.08."""
+    """Checks 1–5 of the module notes (all but the drift), reported to ``step`` up to 0.08.
+
+    ``path_tolerances``: the position [m] and orientation [rad] tolerances of the paths.
+    """
     step(0.02, "checking torques against inverse dynamics")
-    consistency = check_consistency(motion, tolerance=tolerance, path_tolerance=path_tolerance)
+    consistency = check_consistency(motion, tolerance=tolerance,
+                                    path_tolerance=path_tolerances[0],
+                                    orientation_tolerance=path_tolerances[1])
     step(0.04, "auditing the limits")
     limits = audit_limits(motion, tolerance=tolerance,
                           interpolation_tolerance=interpolation_tolerance,

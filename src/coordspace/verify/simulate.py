@@ -5,21 +5,27 @@ CSV's torques between samples as :mod:`coordspace.verify.torque_model` models th
 except across a jump or kink of a joint's torque, where the lines of the neighbouring steps
 meet at the switch instant that the step's velocity increment implies. Its equations of
 motion are the scenario's robot model, :math:`\ddot q = M(q)^{-1}(\tau - C(q, \dot q)\dot q -
-g(q) - \text{friction})` (:meth:`~coordspace.robots.arm.PlanarArm.forward_dynamics`). The
-integration restarts at every sample and at every switch, so that each piece sees a smooth
-torque, with DOP853 at tight tolerances (rtol 1e-10, atol 1e-12): by default the verifier's
-own compiled forward dynamics and DOP853 (:mod:`coordspace.verify.open_loop`, the same method
-and step control as :func:`scipy.integrate.solve_ivp`'s, ~0.05 s instead of ~8 s for the
-demo at 1000 Hz), or ``solve_ivp`` itself with the robot model (``engine="scipy"``; the two
-agree to ~1e-15 m of drift). Coulomb friction takes
+g(q) - \text{friction})` (the robot interface's ``forward_dynamics``: the planar closed
+form, or pinocchio's ABA for an arm from URDF). The integration restarts at every sample and
+at every switch, so that each piece sees a smooth torque, with DOP853 at tight tolerances
+(rtol 1e-10, atol 1e-12): for planar arms by default the verifier's own compiled forward
+dynamics and DOP853 (:mod:`coordspace.verify.open_loop`, the same method and step control as
+:func:`scipy.integrate.solve_ivp`'s, ~0.05 s instead of ~8 s for the demo at 1000 Hz), else
+``solve_ivp`` itself with the robot model (``engine="scipy"``; the two agree to ~1e-15 m of
+drift). The compiled kernels are planar; arms from URDF take ``solve_ivp`` with pinocchio's
+ABA (~13 µs a call: ~0.6 s per UR5e of a 1.1 s plan at 1000 Hz). Coulomb friction takes
 the sign of the *planned* velocity (linear between samples, the step split where it crosses
 zero): with the simulated one, a joint that the plan keeps at or near rest (a robot waiting,
 the start of a slow one) chatters across q̇ = 0 and stalls the integrator; where the velocity
 is not near zero both signs agree, and at zero friction is static and set-valued anyway.
 
-Nothing closes the loop, so the end effector drifts: from its path (the distance to the
-nearest point of the scenario's Cartesian path) and from where the plan puts it at the same
-instant. The drift measures how well the file's samples and torques pin the motion down.
+Nothing closes the loop, so the tool (a planar arm's end effector, an arm from URDF's TCP)
+drifts: from its path (the distance to the nearest point of the scenario's 2-D or 3-D path)
+and from where the plan puts it at the same instant. The drift measures how well the file's
+samples and torques pin the motion down. An arm that follows only some rows of its path (a
+SCARA from URDF: x, y; :mod:`coordspace.verify.tool`) is measured in those rows: the others
+are compared at the plan's own offset from the path at the same instant. For a 6-joint arm
+the angle between the simulated and the planned TCP rotations is reported too (not gated).
 
 **Drift gates the verdict.** The drift from the path must stay within
 :func:`default_drift_tolerance` of the export period h = 1/rate:
@@ -66,9 +72,16 @@ from scipy.integrate import solve_ivp
 
 from coordspace.exceptions import ModelError, SimulationError
 from coordspace.robots.arm import PlanarArm
+from coordspace.robots.protocol import Robot
 from coordspace.verify import open_loop
 from coordspace.verify.path_distance import distance_to_path
 from coordspace.verify.plan_file import PlannedMotion, RobotMotion
+from coordspace.verify.tool import (
+    follows_orientation,
+    path_rows,
+    rotation_angle,
+    tool_positions,
+)
 from coordspace.verify.torque_pieces import _coulomb_cuts, _Pieces, _pieces  # noqa: F401
 
 __all__ = [
@@ -103,11 +116,12 @@ class DriftResult:
         t: The sample instants [s], shape (N,).
         q: Simulated joint angles [rad], shape (N, n).
         dq: Simulated joint velocities [rad/s], shape (N, n).
-        path_distance: Distance of the simulated end effector from its Cartesian path [m],
-            shape (N,).
-        tracking_distance: Distance of the simulated end effector from the planned one at the
-            same instant [m], shape (N,).
+        path_distance: Distance of the simulated tool from its path [m], shape (N,).
+        tracking_distance: Distance of the simulated tool from the planned one at the same
+            instant [m], shape (N,).
         evaluations: Right-hand-side evaluations of the integrator.
+        rotation_tracking: Angle between the simulated and the planned TCP rotations [rad],
+            shape (N,), for an arm that follows its path's orientation; else None.
     """
 
     robot: str
@@ -117,6 +131,13 @@ class DriftResult:
     path_distance: np.ndarray
     tracking_distance: np.ndarray
     evaluations: int
+    rotation_tracking: np.ndarray | None = None
+
+    @property
+    def max_rotation_tracking(self) -> float | None:
+        """Largest angle from the planned TCP rotation [rad], or None."""
+        r = self.rotation_tracking
+        return None if r is None else float(r.max())
 
     @property
     def max_path_drift(self) -> float:
@@ -167,7 +188,7 @@ class OpenLoopSimulation:
     window: float | None = None
 
 
-def _simulate_scipy(arm: PlanarArm, pieces: _Pieces, states: np.ndarray, planned: np.ndarray,
+def _simulate_scipy(arm: Robot, pieces: _Pieces, states: np.ndarray, planned: np.ndarray,
                     restarts: np.ndarray, method: str, rtol: float, atol: float,
                     report: Callable[[float], None]) -> int:
     """The pieces one :func:`~scipy.integrate.solve_ivp` call each (slow; any method)."""
@@ -244,7 +265,7 @@ def _restarts(t: np.ndarray, window: float | None) -> np.ndarray:
     return np.unique(np.minimum(np.searchsorted(t, marks), len(t) - 2)).astype(np.int64)
 
 
-def _simulate_robot(arm: PlanarArm, t: np.ndarray, robot: RobotMotion, method: str,
+def _simulate_robot(arm: Robot, t: np.ndarray, robot: RobotMotion, method: str,
                     rtol: float, atol: float, engine: str, window: float | None,
                     report: Callable[[float], None]):
     n = arm.n_joints
@@ -260,6 +281,25 @@ def _simulate_robot(arm: PlanarArm, t: np.ndarray, robot: RobotMotion, method: s
         evaluations = _simulate_scipy(arm, pieces, states, planned, restarts, method, rtol,
                                       atol, report)
     return states, evaluations
+
+
+def _drift(task, t: np.ndarray, robot: RobotMotion, states: np.ndarray,
+           evaluations: int) -> DriftResult:
+    """The simulated tool's distances from its path and from the plan (see the notes)."""
+    arm = task.arm
+    n = arm.n_joints
+    simulated = tool_positions(arm, states[:, :n])
+    planned = tool_positions(arm, robot.q)
+    # the rows the path does not fix are the arm's own: compared at the plan's own offset
+    offset = planned - np.asarray(task.path.position(robot.s))
+    offset[:, list(path_rows(arm))] = 0.0
+    rotation = None
+    if follows_orientation(arm):
+        rotation = rotation_angle(arm.tcp_pose(robot.q).rotation,
+                                  arm.tcp_pose(states[:, :n]).rotation)
+    return DriftResult(arm.name, t, states[:, :n], states[:, n:],
+                       distance_to_path(task.path, simulated - offset),
+                       np.linalg.norm(simulated - planned, axis=1), evaluations, rotation)
 
 
 def simulate_open_loop(
@@ -281,10 +321,11 @@ def simulate_open_loop(
         atol: Absolute tolerance of the integrator [rad, rad/s].
         progress: Called as ``progress(fraction, message)`` with fraction in [0, 1].
         engine: ``"compiled"``: the verifier's compiled DOP853 and forward dynamics
-            (:mod:`coordspace.verify.open_loop`), ``method`` must be ``"DOP853"``;
-            ``"scipy"``: :func:`~scipy.integrate.solve_ivp` with the robot model's forward
-            dynamics on every piece, ~10³ times slower (for cross-checks and other methods);
-            ``"auto"`` (default): compiled for DOP853, else scipy.
+            (:mod:`coordspace.verify.open_loop`, planar arms only), ``method`` must be
+            ``"DOP853"``; ``"scipy"``: :func:`~scipy.integrate.solve_ivp` with the robot
+            model's forward dynamics on every piece, ~10³ times slower for planar arms (for
+            cross-checks and other methods); ``"auto"`` (default): compiled for DOP853 and
+            planar arms, else scipy.
         window: Length [s] of the open loop's windows: each starts from the plan's state at
             the first sample at or after a multiple of it (see the module notes); None: one
             open loop over the whole plan.
@@ -294,19 +335,23 @@ def simulate_open_loop(
 
     Raises:
         SimulationError: The integrator failed.
-        ModelError: ``engine`` is unknown, or ``"compiled"`` with a method other than DOP853,
-            or ``window`` is not None nor a number > 0.
+        ModelError: ``engine`` is unknown, or ``"compiled"`` with a method other than DOP853
+            or with arms from URDF, or ``window`` is not None nor a number > 0.
     """
     if window is not None and (isinstance(window, bool) or not isinstance(window, (int, float))
                                or not (math.isfinite(window) and window > 0)):
         raise ModelError("window", window, "must be None or a number > 0 [s]")
     if engine not in (*ENGINES, "auto"):
         raise ModelError("engine", engine, f"must be 'auto' or one of {', '.join(ENGINES)}")
+    planar = all(isinstance(arm, PlanarArm) for arm in motion.scenario.arms)
     if engine == "auto":
-        engine = "compiled" if method == "DOP853" else "scipy"
+        engine = "compiled" if method == "DOP853" and planar else "scipy"
     if engine == "compiled" and method != "DOP853":
         raise ModelError("method", method, "the compiled engine integrates with DOP853 only; "
                                            "use engine='scipy' for other solve_ivp methods")
+    if engine == "compiled" and not planar:
+        raise ModelError("engine", engine, "the compiled engine simulates planar arms only; "
+                                           "use engine='scipy' (or 'auto') for arms from URDF")
     start = time.perf_counter()
     results = []
     for r, (task, robot) in enumerate(zip(motion.scenario.robots, motion.robots, strict=True)):
@@ -319,13 +364,7 @@ def simulate_open_loop(
 
         states, evaluations = _simulate_robot(arm, motion.t, robot, method, rtol, atol, engine,
                                               window, report)
-        n = arm.n_joints
-        simulated = arm.end_effector(states[:, :n])
-        planned = arm.end_effector(robot.q)
-        results.append(DriftResult(
-            arm.name, motion.t, states[:, :n], states[:, n:],
-            distance_to_path(task.path, simulated),
-            np.linalg.norm(simulated - planned, axis=1), evaluations))
+        results.append(_drift(task, motion.t, robot, states, evaluations))
         logger.info("%s: open-loop drift from the path ≤ %.3g m (%.3g m at the end), from the "
                     "plan ≤ %.3g m, %d evaluations", arm.name, results[-1].max_path_drift,
                     results[-1].end_path_drift, results[-1].max_tracking_drift, evaluations)

@@ -66,7 +66,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coordspace.robots.arm import PlanarArm
+from coordspace.robots.protocol import Robot
 from coordspace.verify.plan_file import PlannedMotion
 
 __all__ = [
@@ -91,7 +91,7 @@ ROUNDING_POSITION = 1e-12
 SAMPLING_TOLERANCE = 1e-9
 
 
-def acceleration_range(arm: PlanarArm, q: np.ndarray, dq: np.ndarray
+def acceleration_range(arm: Robot, q: np.ndarray, dq: np.ndarray
                        ) -> tuple[np.ndarray, np.ndarray]:
     r"""The joint accelerations that the torque limits allow at states (q, q̇), per joint.
 

@@ -52,7 +52,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coordspace.robots.arm import PlanarArm
+from coordspace.robots.protocol import Robot
 from coordspace.verify.plan_file import RobotMotion
 
 __all__ = ["JUMP_THRESHOLD", "StepTorque", "step_torques"]
@@ -123,7 +123,7 @@ def _mean_offset(tau0, tau1, left_slope, right_slope, h):
     return (left + right) / h - (tau0 + tau1) / 2
 
 
-def step_torques(arm: PlanarArm, t: np.ndarray, robot: RobotMotion) -> list[StepTorque]:
+def step_torques(arm: Robot, t: np.ndarray, robot: RobotMotion) -> list[StepTorque]:
     """The torque model of every step (see the module notes).
 
     Args:
@@ -174,7 +174,7 @@ def step_torques(arm: PlanarArm, t: np.ndarray, robot: RobotMotion) -> list[Step
     return out
 
 
-def _pulse(arm: PlanarArm, robot: RobotMotion, k: int, t: np.ndarray, jumps: np.ndarray,
+def _pulse(arm: Robot, robot: RobotMotion, k: int, t: np.ndarray, jumps: np.ndarray,
            residual: np.ndarray, offset: np.ndarray, switch: np.ndarray,
            scale: np.ndarray) -> np.ndarray | None:
     """The pulses at the torque limit that explain what the switch leaves of D (see notes).

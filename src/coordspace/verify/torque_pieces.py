@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coordspace.robots.arm import PlanarArm
+from coordspace.robots.protocol import Robot
 from coordspace.verify.open_loop_records import TorquePieces
 from coordspace.verify.plan_file import RobotMotion
 from coordspace.verify.torque_model import step_torques
@@ -26,7 +26,7 @@ from coordspace.verify.torque_model import step_torques
 __all__: list[str] = []
 
 
-def _coulomb_cuts(arm: PlanarArm, t0: float, h: float, v0: np.ndarray,
+def _coulomb_cuts(arm: Robot, t0: float, h: float, v0: np.ndarray,
                   v1: np.ndarray) -> list[float]:
     """Instants [s] inside a step where a planned velocity with Coulomb friction crosses 0."""
     cross = (v0 * v1 < 0) & (np.asarray(arm.coulomb_friction) > 0)
@@ -69,7 +69,7 @@ class _Pieces:
                             np.ascontiguousarray(self.sample[chunk], dtype=np.int64))
 
 
-def _pieces(arm: PlanarArm, t: np.ndarray, robot: RobotMotion) -> _Pieces:
+def _pieces(arm: Robot, t: np.ndarray, robot: RobotMotion) -> _Pieces:
     """Split every step at its torque switches and Coulomb sign changes (see the notes).
 
     A step without either (almost all of them) is one piece of the linear torque, built for
