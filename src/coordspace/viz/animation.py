@@ -96,7 +96,13 @@ def animation_frames(scenario: Scenario, sample, max_frames: int = MAX_FRAMES) -
         sample: Both robots at N instants: ``t`` (N,), ``robots[r].q`` (N, n_r) [rad] and
             ``robots[r].s`` (N,), e.g. a :class:`~coordspace.timing.TrajectorySample`.
         max_frames: Largest number of frames.
+
+    A 3-D scenario gives :func:`coordspace.viz.animation3d.animation_frames_3d`'s frames.
     """
+    if scenario.dimension == 3:
+        from coordspace.viz.animation3d import animation_frames_3d
+
+        return animation_frames_3d(scenario, sample, max_frames)
     t = np.asarray(sample.t, dtype=float)
     idx = frame_indices(len(t), max_frames)
     arms = scenario.arms
@@ -339,6 +345,10 @@ def animate(
     window). The returned animation carries ``scene``, an :class:`AnimationScene` (the
     artists, the frames, ``scene.draw(k)``).
 
+    A 3-D scenario (arms from URDF) is animated in 3-D by
+    :func:`coordspace.viz.animation3d.animate_3d` (its scene an
+    :class:`~coordspace.viz.animation3d.AnimationScene3D`), with the same arguments.
+
     Args:
         scenario: The scenario.
         sample: Both robots at N instants (``t``, ``robots[r].q``, ``robots[r].s``), e.g.
@@ -354,6 +364,10 @@ def animate(
     """
     import matplotlib
 
+    if scenario.dimension == 3:
+        from coordspace.viz.animation3d import animate_3d
+
+        return animate_3d(scenario, sample, distance_map, curves, fps, max_frames, figsize)
     if not (np.isfinite(fps) and fps > 0):
         raise ModelError("fps", fps, "must be > 0 [1/s]")
     frames = animation_frames(scenario, sample, max_frames)

@@ -117,17 +117,26 @@ def section(anchor: str, title: str, body: str) -> str:
 
 
 def scenario_section(scenario) -> str:
-    """The scenario summary and the workspace at the start and the goal."""
+    """The scenario summary and the workspace at the start and the goal.
+
+    In 3-D for arms from URDF (:func:`~coordspace.viz.workspace3d.plot_workspace_3d`).
+    """
     from coordspace.io.summary import scenario_summary
     from coordspace.viz.workspace import plot_workspace
 
-    with figure((5.5, 5.0)) as fig:
-        ax = fig.subplots()
+    spatial = scenario.dimension == 3
+    with figure((6.5, 6.0) if spatial else (5.5, 5.0)) as fig:
+        ax = fig.add_subplot(projection="3d") if spatial else fig.subplots()
         plot_workspace(scenario, positions=((0.0, 0.0), (1.0, 1.0)), ax=ax)
         ax.set_title("workspace: both arms at the start (darker) and the goal", fontsize=9)
         uri = figure_data_uri(fig)
-    body = (f"<pre>{esc(scenario_summary(scenario))}</pre>"
-            + _img(uri, "workspace: both arms at the start and at the goal"))
+    what = ("3-D workspace: both arms' collision capsules at the start (darker) and the goal, "
+            "their tool paths and bases" if spatial
+            else "workspace: both arms at the start and at the goal")
+    caption = ("Orthographic view, equal scales on x, y and z: each capsule shows with its "
+               "true radius; grey: the table and the capsules' shadows on it."
+               if spatial else None)
+    body = (f"<pre>{esc(scenario_summary(scenario))}</pre>" + _img(uri, what, caption))
     return section("scenario", "Scenario", body)
 
 
@@ -156,9 +165,13 @@ def coordination_section(cmap, curves: Mapping | None) -> str:
         uri = figure_data_uri(fig)
     caption = ("Red: collision region d ≤ d0; green shading: distance; dots: uncertain cells. "
                + ("Curves: " + "; ".join(curves) + "." if curves else ""))
+    lines = list(cmap.summary())
+    scenario = getattr(getattr(cmap, "space", None), "scenario", None)
+    if getattr(scenario, "dimension", 2) == 3:
+        lines.append("GL1 (the paper's analytic method) does not apply: it is for planar "
+                     "two-link arms; this map is sampled and certified over the capsules")
     return section("cspace", "Coordination space",
-                   _img(uri, "coordination space with the curves", caption)
-                   + _list(cmap.summary()))
+                   _img(uri, "coordination space with the curves", caption) + _list(lines))
 
 
 def _cell(row, key: str):

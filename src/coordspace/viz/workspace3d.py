@@ -45,14 +45,14 @@ __all__ = [
     "require_axes_3d",
     "set_equal_box",
     "shadow_artist",
-    "shadow_outline",
+    "shadow_outlines",
     "style_axes",
     "table_height",
     "workspace_box",
 ]
 
-VIEW = {"elev": 28.0, "azim": -62.0}
-"""Default view [deg] of every 3-D figure (a corner view from the front right, above)."""
+VIEW = {"elev": 28.0, "azim": -118.0}
+"""Default view [deg] of every 3-D figure: from the front left, above (the z axis on the left)."""
 
 _TABLE_COLOR = "#b8b0a2"
 _SHADOW_COLOR = "#5a5a5a"
@@ -90,14 +90,21 @@ def points_per_metre(ax, renderer=None) -> float:
     """
     from mpl_toolkits.mplot3d import proj3d
 
-    m = ax.M if getattr(ax, "M", None) is not None else ax.get_proj()
+    per_point = renderer.points_to_pixels(1.0) if renderer is not None else ax.figure.dpi / 72
+    m = getattr(ax, "M", None)
+    cached = getattr(ax, "_coordspace_scale", None)  # one per drawing, for every capsule
+    if m is not None and cached is not None and cached[0] is m and cached[1] == per_point:
+        return cached[2]
+    if m is None:
+        m = ax.get_proj()
     lo = np.array([lim[0] for lim in (ax.get_xlim3d(), ax.get_ylim3d(), ax.get_zlim3d())])
     pts = np.vstack((lo, lo + np.eye(3)))
     x, y, _ = proj3d.proj_transform(pts[:, 0], pts[:, 1], pts[:, 2], m)
     pixels = ax.transData.transform(np.column_stack((x, y)))
-    k = np.sqrt(np.sum((pixels[1:] - pixels[0]) ** 2) / 2.0)
-    per_point = renderer.points_to_pixels(1.0) if renderer is not None else ax.figure.dpi / 72
-    return float(k / per_point)
+    k = float(np.sqrt(np.sum((pixels[1:] - pixels[0]) ** 2) / 2.0) / per_point)
+    if getattr(ax, "M", None) is m:
+        ax._coordspace_scale = (m, per_point, k)
+    return k
 
 
 @functools.cache
@@ -127,17 +134,25 @@ def _capsule_class():
             ends = np.asarray(ends, dtype=float)
             self.set_segments([ends, ends])
 
+        def set_segments(self, segments):
+            self._projection = None
+            super().set_segments(segments)
+
         def do_3d_projection(self):
             """Project; returns the mean depth of the segment (mplot3d sorts by it)."""
-            super().do_3d_projection()
-            e = self.ends
-            _, _, z = proj3d.proj_transform(e[:, 0], e[:, 1], e[:, 2], self.axes.M)
-            return float(np.mean(z))
+            m = self.axes.M
+            if self._projection is None or self._projection[0] is not m:
+                super().do_3d_projection()
+                e = self.ends
+                _, _, z = proj3d.proj_transform(e[:, 0], e[:, 1], e[:, 2], m)
+                self._projection = (m, float(np.mean(z)))
+            return self._projection[1]
 
         def draw(self, renderer):
             """Draw 2 r wide at the axes' current scale.
 
-            Projects first, so that a blitted frame needs no redraw of the axes.
+            Projects first (once per position and view), so that a blitted frame needs no
+            redraw of the axes.
             """
             self.do_3d_projection()
             width = 2.0 * self.radius * points_per_metre(self.axes, renderer)
@@ -177,22 +192,32 @@ def capsule_artist(ax, ends: np.ndarray, radius: float, color, alpha: float = 0.
     return artist
 
 
-def shadow_artist(ax, ends: np.ndarray, radius: float, z: float, alpha: float = 0.12):
-    """Add the shadow of a capsule on the plane at height ``z`` [m] (its outline from above).
+def shadow_artist(ax, ends: np.ndarray, radii: np.ndarray, z: float, alpha: float = 0.12):
+    """Add the shadows of capsules on the plane at height ``z`` [m] (outlines from above).
 
-    Returns the artist; ``artist.set_verts([outline])`` moves it (:func:`shadow_outline`).
+    Args:
+        ax: A 3-D axes.
+        ends: The capsules' segments [m], shape (C, 2, 3).
+        radii: Their radii [m], shape (C,).
+        z: Height of the plane [m].
+        alpha: Opacity.
+
+    Returns:
+        One artist for all; ``artist.set_verts(shadow_outlines(ends, radii, z))`` moves it.
     """
-    artist = _back_class()([shadow_outline(ends, radius, z)], facecolor=_SHADOW_COLOR,
+    artist = _back_class()(shadow_outlines(ends, radii, z), facecolor=_SHADOW_COLOR,
                            alpha=alpha, linewidths=0, edgecolor="none")
     ax.add_collection3d(artist)
     return artist
 
 
-def shadow_outline(ends: np.ndarray, radius: float, z: float) -> np.ndarray:
-    """The outline from above of a capsule, on the plane at height ``z`` [m], shape (K, 3)."""
-    ends = np.asarray(ends, dtype=float)
-    outline = capsule_outline(ends[0, :2], ends[1, :2], radius, n=12)
-    return np.column_stack((outline, np.full(len(outline), z)))
+def shadow_outlines(ends: np.ndarray, radii: np.ndarray, z: float) -> list[np.ndarray]:
+    """Outlines from above of capsules (C, 2, 3) on the plane at height ``z`` [m], (K, 3) each."""
+    out = []
+    for e, radius in zip(np.asarray(ends, dtype=float), radii, strict=True):
+        outline = capsule_outline(e[0, :2], e[1, :2], radius, n=12)
+        out.append(np.column_stack((outline, np.full(len(outline), z))))
+    return out
 
 
 def draw_arm_3d(ax, arm, q: np.ndarray, color, alpha: float = 0.45,
@@ -208,14 +233,14 @@ def draw_arm_3d(ax, arm, q: np.ndarray, color, alpha: float = 0.45,
         shadow_z: Height of the table [m] for the shadows, or None for none.
 
     Returns:
-        The capsule artists (one per capsule, in the arm's order) and the shadow artists.
+        The capsule artists (one per capsule, in the arm's order) and the shadows' artist
+        (in a list; empty without ``shadow_z``).
     """
     ends = arm.capsule_points(np.asarray(q, dtype=float))
-    capsules, shadows = [], []
-    for c, radius in enumerate(arm.capsule_radii):
-        capsules.append(capsule_artist(ax, ends[c], radius, color, alpha))
-        if shadow_z is not None:
-            shadows.append(shadow_artist(ax, ends[c], radius, shadow_z))
+    radii = arm.capsule_radii
+    capsules = [capsule_artist(ax, ends[c], radius, color, alpha)
+                for c, radius in enumerate(radii)]
+    shadows = [] if shadow_z is None else [shadow_artist(ax, ends, radii, shadow_z)]
     return capsules, shadows
 
 

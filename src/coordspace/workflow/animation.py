@@ -1,4 +1,7 @@
-"""Animations of plans: render (viz) and write (whole or not at all)."""
+"""Animations of plans: render (viz) and write (whole or not at all).
+
+Planar and 3-D plans alike: :func:`coordspace.viz.animate` draws arms from URDF in 3-D.
+"""
 
 from __future__ import annotations
 

@@ -6,6 +6,7 @@ given; this module computes what it is given and writes the page.
 
 from __future__ import annotations
 
+import logging
 import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -13,8 +14,11 @@ from pathlib import Path
 
 from coordspace.budget import DEFAULT_BUDGET, Budget
 from coordspace.defaults import EXPORT_RATE_HZ, PLANNER_RESOLUTION
+from coordspace.exceptions import ResourceLimitError
 
 __all__ = ["ReportOutcome", "build_report", "report_outcome", "verify_outcome", "write_report"]
+
+logger = logging.getLogger(__name__)
 
 Progress = Callable[[float, str], None]
 
@@ -95,7 +99,9 @@ def report_outcome(outcome, out_dir: str | Path, *, scenario_text: str, verifica
     """Write the report of a planned ``outcome`` into ``out_dir``.
 
     Verifies the plan (unless ``verification``, a :class:`~coordspace.verify.
-    VerificationReport`, is given) and animates it (unless ``gif`` is given).
+    VerificationReport`, is given) and animates it (unless ``gif`` is given). A verifier
+    that cannot check the plan (it raises) is a failed check on the page, with its error;
+    a resource limit still raises.
     """
     from coordspace.workflow.animation import animation_gif
 
@@ -109,13 +115,22 @@ def report_outcome(outcome, out_dir: str | Path, *, scenario_text: str, verifica
     ]
     if verification is None:
         _step(progress, 0.3, "verifying the exported plan independently")
-        verification = verify_outcome(outcome, scenario_text, budget=budget)
-    checks.append((f"independent verification of the {verification.rate_hz:g} Hz export",
-                   verification.passed,
-                   "; ".join(verification.reasons)
-                   or "simulation, limits and clearance re-checked"))
-    checks += [("verification detail", None, line.strip())
-               for line in verification.lines()[1:]]
+        try:
+            verification = verify_outcome(outcome, scenario_text, budget=budget)
+        except ResourceLimitError:
+            raise
+        except Exception as exc:  # the report says the check failed, with why
+            logger.warning("report: the independent verification could not run", exc_info=True)
+            checks.append(("independent verification of the export", False,
+                           f"the verifier could not check this plan: "
+                           f"{type(exc).__name__}: {exc}"))
+    if verification is not None:
+        checks.append((f"independent verification of the {verification.rate_hz:g} Hz export",
+                       verification.passed,
+                       "; ".join(verification.reasons)
+                       or "simulation, limits and clearance re-checked"))
+        checks += [("verification detail", None, line.strip())
+                   for line in verification.lines()[1:]]
     if gif is None:
         _step(progress, 0.6, "animating")
         gif = animation_gif(outcome, budget=budget)
