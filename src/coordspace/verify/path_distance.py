@@ -9,8 +9,9 @@ import numpy as np
 from coordspace.paths.cartesian import CartesianPath
 from coordspace.paths.pieces import Arc, Line
 from coordspace.paths.pieces3d import Arc3D, Line3D
+from coordspace.verify.tool import follows_orientation, path_rows, rotation_angle, tool_positions
 
-__all__ = ["distance_to_path"]
+__all__ = ["distance_to_path", "drift_distances"]
 
 
 def _to_segment(a: np.ndarray, b: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -85,3 +86,32 @@ def distance_to_path(path: CartesianPath, points: np.ndarray) -> np.ndarray:
     for piece in path.pieces:
         best = np.minimum(best, _to_piece(piece, points))
     return best
+
+
+def drift_distances(task, robot, q: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """How far a simulated motion's tool is from its path and from the planned tool.
+
+    The rows the path does not fix (a SCARA's tool height, :mod:`coordspace.verify.tool`)
+    are the arm's own: they are compared at the plan's own offset from the path at the same
+    instant.
+
+    Args:
+        task: The robot's task (arm and path).
+        robot: The planned samples (s, q).
+        q: The simulated joint angles at the same instants [rad], (N, n).
+
+    Returns:
+        The distance from the path [m] (N,), from the planned tool [m] (N,), and for an arm
+        that follows its path's orientation the angle from the planned TCP rotation [rad]
+        (N,), else None.
+    """
+    arm = task.arm
+    simulated, planned = tool_positions(arm, q), tool_positions(arm, robot.q)
+    offset = planned - np.asarray(task.path.position(robot.s))
+    offset[:, list(path_rows(arm))] = 0.0
+    rotation = None
+    if follows_orientation(arm):
+        rotation = rotation_angle(arm.tcp_pose(robot.q).rotation, arm.tcp_pose(q).rotation)
+    return (distance_to_path(task.path, simulated - offset),
+            np.linalg.norm(simulated - planned, axis=1), rotation)

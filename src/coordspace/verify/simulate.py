@@ -74,14 +74,8 @@ from coordspace.exceptions import ModelError, SimulationError
 from coordspace.robots.arm import PlanarArm
 from coordspace.robots.protocol import Robot
 from coordspace.verify import open_loop
-from coordspace.verify.path_distance import distance_to_path
+from coordspace.verify.path_distance import drift_distances
 from coordspace.verify.plan_file import PlannedMotion, RobotMotion
-from coordspace.verify.tool import (
-    follows_orientation,
-    path_rows,
-    rotation_angle,
-    tool_positions,
-)
 from coordspace.verify.torque_pieces import _coulomb_cuts, _Pieces, _pieces  # noqa: F401
 
 __all__ = [
@@ -283,25 +277,6 @@ def _simulate_robot(arm: Robot, t: np.ndarray, robot: RobotMotion, method: str,
     return states, evaluations
 
 
-def _drift(task, t: np.ndarray, robot: RobotMotion, states: np.ndarray,
-           evaluations: int) -> DriftResult:
-    """The simulated tool's distances from its path and from the plan (see the notes)."""
-    arm = task.arm
-    n = arm.n_joints
-    simulated = tool_positions(arm, states[:, :n])
-    planned = tool_positions(arm, robot.q)
-    # the rows the path does not fix are the arm's own: compared at the plan's own offset
-    offset = planned - np.asarray(task.path.position(robot.s))
-    offset[:, list(path_rows(arm))] = 0.0
-    rotation = None
-    if follows_orientation(arm):
-        rotation = rotation_angle(arm.tcp_pose(robot.q).rotation,
-                                  arm.tcp_pose(states[:, :n]).rotation)
-    return DriftResult(arm.name, t, states[:, :n], states[:, n:],
-                       distance_to_path(task.path, simulated - offset),
-                       np.linalg.norm(simulated - planned, axis=1), evaluations, rotation)
-
-
 def simulate_open_loop(
     motion: PlannedMotion,
     *,
@@ -364,7 +339,10 @@ def simulate_open_loop(
 
         states, evaluations = _simulate_robot(arm, motion.t, robot, method, rtol, atol, engine,
                                               window, report)
-        results.append(_drift(task, motion.t, robot, states, evaluations))
+        n = arm.n_joints
+        path, tracking, rotation = drift_distances(task, robot, states[:, :n])
+        results.append(DriftResult(arm.name, motion.t, states[:, :n], states[:, n:], path,
+                                   tracking, evaluations, rotation))
         logger.info("%s: open-loop drift from the path ≤ %.3g m (%.3g m at the end), from the "
                     "plan ≤ %.3g m, %d evaluations", arm.name, results[-1].max_path_drift,
                     results[-1].end_path_drift, results[-1].max_tracking_drift, evaluations)
