@@ -129,7 +129,7 @@ def chain_arrays(model: pin.Model) -> RneaChain:
 
 
 # ---------------------------------------------------------------------------- kernel
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _abc_kernel(q, d1, d2, rots, trans, axes, mass, com, inert, armature, grav,
                 out_a, out_b, out_c):  # pragma: no cover - numba
     """a, b, c (N, n) of the chain at N points; see the module docstring."""
