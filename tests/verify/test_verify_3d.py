@@ -319,3 +319,24 @@ def test_the_compiled_engine_refuses_arms_from_urdf(scara_motion):
 
     with pytest.raises(ModelError, match="planar arms only"):
         simulate_open_loop(scara_motion, engine="compiled")
+
+
+def test_continuous_joints_have_no_position_limit(scara_motion, tmp_path):
+    """A URDF's continuous joints, limits (−inf, inf): the audit gives ratio 0, not NaN."""
+    from coordspace.robots.urdf import UrdfArm
+    from coordspace.verify import audit_limits
+
+    task = scara_motion.scenario.robots[0]
+    arm = task.arm
+    urdf = tmp_path / "continuous.urdf"
+    urdf.write_text(arm.urdf_path.read_text().replace('type="revolute"', 'type="continuous"'))
+    free = UrdfArm(urdf, name=arm.name, base=arm.base, tcp_frame=arm.tcp_frame,
+                   torque_limits=arm.torque_limits, capsules=arm.capsules,
+                   joint_velocity_limits=arm.joint_velocity_limits)
+    assert all(np.isinf(b).all() for b in free.joint_limits)
+    robots = (dataclasses.replace(task, arm=free), scara_motion.scenario.robots[1])
+    scenario = dataclasses.replace(scara_motion.scenario, robots=robots)
+    audit = audit_limits(dataclasses.replace(scara_motion, scenario=scenario))
+    position = audit.by_kind("position")
+    assert position.robot == 1  # robot 1's joints are free; robot 2's limits still count
+    assert audit.passed and np.isfinite(audit.max_ratio)

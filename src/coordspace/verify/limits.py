@@ -227,7 +227,11 @@ def _robot_ratios(task: RobotTask, t: np.ndarray, robot: RobotMotion, dense: Den
         out["acceleration"] = (ratio, dense.ddq, bound, dense.t, dense.at_sample, 0.0)
     if arm.joint_limits is not None:
         lo, hi = _bounds(arm.joint_limits)
-        middle, half = (lo + hi) / 2, (hi - lo) / 2
+        # a continuous joint of a URDF has no limits, (−inf, inf): ratio 0
+        bounded = np.isfinite(lo) & np.isfinite(hi)
+        lo_f, hi_f = np.where(bounded, lo, -1.0), np.where(bounded, hi, 1.0)
+        middle = np.where(bounded, (lo_f + hi_f) / 2, 0.0)
+        half = np.where(bounded, (hi_f - lo_f) / 2, np.inf)
         ratio = np.abs(dense.q - middle) / half
         out["position"] = (ratio, dense.q, np.where(dense.q >= middle, hi, lo), dense.t,
                            dense.at_sample, 0.0)
