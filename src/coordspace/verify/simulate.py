@@ -48,7 +48,9 @@ for noise and other plans. Infeasible plans are far above: the corner plans of a
 did not stop at corners drift 71 to 81 mm at every rate (10 to 160 times the tolerance);
 torques scaled by 1.02 drift 9 to 21 mm (2.7 times the tolerance at 250 Hz, 10 at 1000 Hz),
 and other checks fail both. The floor keeps the gate from tightening without end at high
-rates, where the integrator and the Coulomb handling, not the samples, set the drift.
+rates, where the integrator and the Coulomb handling, not the samples, set the drift. Arms
+from URDF at 1000 Hz (pinocchio's ABA) stay as far inside it: the SCARA-URDF plan drifts
+0.029 mm, two UR5e (a 1.09 s plan) 0.020 mm; with their torques scaled by 1.02, 9 to 29 mm.
 
 **Windows.** The rule was measured on plans of 0.47 to 0.75 s, and an open loop drifts more
 the longer it runs (a correct 34 s plan drifted 36 mm in one open loop). So the simulation
