@@ -105,6 +105,26 @@ def test_workspace_draws_every_capsule_where_the_arms_are_at_their_true_radius(p
     assert table_height(scenario) == 0.0
 
 
+def test_the_nearer_capsule_hides_the_farther():
+    """Two opaque capsules on one line of sight: the one nearer the eye shows, whichever was
+    added first."""
+    from coordspace.viz.workspace3d import capsule_artist, set_equal_box
+
+    for order in ((0.3, -0.3), (-0.3, 0.3)):
+        fig, ax = _axes_3d((3.0, 3.0))
+        set_equal_box(ax, np.zeros(3), np.ones(3))
+        v, c = _view_direction(ax), np.full(3, 0.5)  # v points from the scene to the eye
+        for offset, color in zip(order, ("red", "blue"), strict=True):
+            p = c + offset * v
+            capsule_artist(ax, np.array([p, p + np.array([0.02, 0.0, 0.0])]), 0.08, color,
+                           alpha=1.0)
+        fig.canvas.draw()
+        x, y = _to_points(ax, c[None])[0] * fig.dpi / 72.0
+        image = np.asarray(fig.canvas.buffer_rgba())
+        r, _, b = image[image.shape[0] - 1 - round(y), round(x), :3].astype(int)
+        assert (r > b) == (order[0] > 0), (order, r, b)
+
+
 def test_workspace_3d_needs_a_3d_axes_and_makes_one(planned):
     scenario = planned[2].scenario
     fig = Figure()

@@ -160,7 +160,7 @@ class AnimationScene3D(AnimationScene):
         """
         out = [p for shadows in self.shadows for p in shadows]
         capsules = [c for caps in self.capsules for c in caps]
-        if getattr(capsules[0].axes, "M", None) is not None:
+        if capsules and getattr(capsules[0].axes, "M", None) is not None:
             capsules.sort(key=lambda c: c.do_3d_projection(), reverse=True)
         out += capsules
         out += [*self.traces, self.closest_line, self.clearance_text, self.time_text]
