@@ -178,3 +178,27 @@ def test_the_generic_chain_has_unaligned_axes(tmp_path_factory):
     kinds = {arm.model.joints[j].shortname() for j in range(1, arm.model.njoints)}
     assert any("Unaligned" in k for k in kinds)
     assert arm.n_joints == 3
+
+
+def test_inverse_dynamics_terms_match_pinocchio(arm):
+    """The compiled RNEA (torques, gravity, Coriolis, path coefficients) against pinocchio's."""
+    model, data = arm.model, arm.model.createData()
+    model0 = model.copy()
+    model0.gravity = pin.Motion.Zero()
+    data0 = model0.createData()
+    rng = np.random.default_rng(10)
+    q = _configs(arm, 30, 11)
+    dq, ddq = rng.uniform(-3.0, 3.0, q.shape), rng.uniform(-5.0, 5.0, q.shape)
+    tau = arm.inverse_dynamics(q, dq, ddq) - arm.friction(dq)
+    grav, cor = arm.gravity_torque(q), arm.coriolis(q, dq)
+    a, b, c = arm.coefficients(q, dq, ddq)
+    zero = np.zeros(arm.n_joints)
+    for i in range(len(q)):
+        ref = pin.rnea(model, data, q[i], dq[i], ddq[i])
+        scale = max(1.0, float(np.abs(ref).max()))
+        _close(tau[i], ref, scale)
+        _close(grav[i], pin.computeGeneralizedGravity(model, data, q[i]), scale)
+        _close(cor[i], pin.rnea(model0, data0, q[i], dq[i], zero), scale)
+        _close(a[i], pin.rnea(model0, data0, q[i], zero, dq[i]), scale)
+        _close(b[i], pin.rnea(model0, data0, q[i], dq[i], ddq[i]), scale)
+        _close(c[i], grav[i], scale)

@@ -17,10 +17,11 @@ import numpy as np
 
 from coordspace.exceptions import PathError
 from coordspace.robots.ur_ik import URDH, ur_fk
+from coordspace.robots.urdf_kinematics import Chain, FramePoint, Tolerances, newton_poses
 
 __all__ = ["POSITION_TOLERANCE", "ROTATION_TOLERANCE", "TASK_ROWS", "Pose", "TaskArm",
-           "dh_frames", "levenberg_marquardt", "newton_ik", "pose_error", "rotation_error",
-           "sigma_min"]
+           "compiled_chain", "dh_frames", "levenberg_marquardt", "newton_ik", "pose_error",
+           "rotation_error", "sigma_min", "tolerances"]
 
 #: Newton's method stops at this position error [m] ...
 POSITION_TOLERANCE = 1e-12
@@ -117,9 +118,23 @@ def _converged(err: np.ndarray) -> np.ndarray:
             & (np.linalg.norm(err[:, 3:], axis=1) <= ROTATION_TOLERANCE))
 
 
+def compiled_chain(arm) -> tuple[Chain, FramePoint, np.ndarray] | None:
+    """The arm's chain, TCP and task rows for the compiled kernels, or None without them.
+
+    Arms from URDF (:class:`~coordspace.robots.urdf.UrdfArm`, and a :class:`TaskArm` of one)
+    have them (``kinematic_chain``); any other arm goes through its ``tcp_pose`` and
+    ``tcp_jacobian``.
+    """
+    chain = getattr(arm, "kinematic_chain", None)
+    if chain is None:
+        return None
+    rows = getattr(arm, "task_rows", None)
+    return chain[0], chain[1], np.arange(6) if rows is None else np.array(rows, dtype=np.int64)
+
+
 def newton_ik(arm, q: np.ndarray, position: np.ndarray, rotation: np.ndarray,
               steps: int = _NEWTON_STEPS) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Newton's method on the pose error, all rows together.
+    """Newton's method on the pose error, every row on its own (compiled for URDF arms).
 
     Args:
         arm: The arm (``tcp_pose``, ``tcp_jacobian``).
@@ -130,8 +145,13 @@ def newton_ik(arm, q: np.ndarray, position: np.ndarray, rotation: np.ndarray,
 
     Returns:
         q [rad] (N, n); whether each row converged to 1e-12 m and 1e-12 rad (N,); the final
-        pose errors (N, 6).
+        pose errors (N, 6) (their task rows for a :class:`TaskArm`).
     """
+    compiled = compiled_chain(arm)
+    if compiled is not None:
+        chain, tcp, rows = compiled
+        q, ok, err = newton_poses(chain, tcp, rows, q, position, rotation, tolerances(steps))
+        return q, ok, err[:, rows]
     q = np.array(q, dtype=float)
     err = pose_error(arm, q, position, rotation)
     done = _converged(err)
@@ -147,6 +167,11 @@ def newton_ik(arm, q: np.ndarray, position: np.ndarray, rotation: np.ndarray,
         err[active] = pose_error(arm, q[active], position[active], rotation[active])
         done[active] = _converged(err[active])
     return q, done, err
+
+
+def tolerances(steps: int = _NEWTON_STEPS) -> Tolerances:
+    """Newton's stopping rule: 1e-12 m, 1e-12 rad, at most ``steps`` steps."""
+    return Tolerances(POSITION_TOLERANCE, ROTATION_TOLERANCE, steps)
 
 
 def levenberg_marquardt(arm, q: np.ndarray, position: np.ndarray, rotation: np.ndarray

@@ -72,14 +72,17 @@ from coordspace.paths.ik3d import (
     TASK_ROWS,
     Pose,
     TaskArm,
+    compiled_chain,
     dh_frames,
     levenberg_marquardt,
     newton_ik,
     sigma_min,
+    tolerances,
 )
 from coordspace.paths.joint import ArmPath, JointPathSample
 from coordspace.paths.joint_limits import bisect
 from coordspace.robots.ur_ik import UR5E, URDH, select_branch
+from coordspace.robots.urdf_kinematics import continue_poses, evaluate_poses
 
 __all__ = [
     "SINGULARITY_TOLERANCE_3D",
@@ -229,24 +232,40 @@ class UrdfArmPath(ArmPath):
         qs = np.empty((len(grid), arm.n_joints))
         qs[0] = q0
         dq_prev = self._rates(q0[None], twist[:1], grid[:1])[0]
-        for k in range(1, len(grid)):
-            ds = grid[k] - grid[k - 1]
-            pos, rot = target.position[k:k + 1], target.rotation[k:k + 1]
-            q, ok, _ = newton_ik(arm, (qs[k - 1] + dq_prev * ds)[None], pos, rot)
-            if not ok[0]:
-                q_lm, ok_lm, err = levenberg_marquardt(arm, qs[k - 1], pos[0], rot[0])
-                if not ok_lm:
-                    sig = float(sigma_min(self._kin, qs[k - 1:k])[0])
-                    raise self._unreachable(
-                        float(grid[k]), err, "the continuation finds no configuration (at "
-                        f"s = {grid[k - 1]:.6g} the smallest singular value of the Jacobian "
-                        f"was {sig:.3g})")
-                q = q_lm[None]
-            both = self._rates(np.vstack((q, q)), np.vstack((twist[k], twist_left[k])),
-                               grid[k:k + 1].repeat(2))
-            self._check_step(k, qs[k - 1], q[0], dq_prev, both[1])
-            qs[k], dq_prev = q[0], both[0]
+        compiled = compiled_chain(arm)
+        k = 1
+        while k < len(grid):
+            if compiled is not None:  # compiled steps up to the first one that needs Python
+                k = continue_poses(*compiled, k, qs, dq_prev,
+                                   (target.position, target.rotation, twist, twist_left), grid,
+                                   tolerances(), (_JUMP_FACTOR, _JUMP_SLACK))
+                if k < 0:
+                    break
+            dq_prev = self._step(k, qs, dq_prev, target, twist[k], twist_left[k])
+            k += 1
         return qs, self._rates(qs, twist, grid)
+
+    def _step(self, k: int, qs: np.ndarray, dq_prev: np.ndarray, target: Pose,
+              twist: np.ndarray, twist_left: np.ndarray) -> np.ndarray:
+        """One continuation step (damped Newton where Newton fails); qs[k] set, θ′_k returned."""
+        arm, grid = self._kin, self._grid
+        ds = grid[k] - grid[k - 1]
+        pos, rot = target.position[k:k + 1], target.rotation[k:k + 1]
+        q, ok, _ = newton_ik(arm, (qs[k - 1] + dq_prev * ds)[None], pos, rot)
+        if not ok[0]:
+            q_lm, ok_lm, err = levenberg_marquardt(arm, qs[k - 1], pos[0], rot[0])
+            if not ok_lm:
+                sig = float(sigma_min(self._kin, qs[k - 1:k])[0])
+                raise self._unreachable(
+                    float(grid[k]), err, "the continuation finds no configuration (at "
+                    f"s = {grid[k - 1]:.6g} the smallest singular value of the Jacobian "
+                    f"was {sig:.3g})")
+            q = q_lm[None]
+        both = self._rates(np.vstack((q, q)), np.vstack((twist, twist_left)),
+                           grid[k:k + 1].repeat(2))
+        self._check_step(k, qs[k - 1], q[0], dq_prev, both[1])
+        qs[k] = q[0]
+        return both[0]
 
     def _check_step(self, k: int, q_prev: np.ndarray, q: np.ndarray, d_prev: np.ndarray,
                     d_left: np.ndarray) -> None:
@@ -332,17 +351,38 @@ class UrdfArmPath(ArmPath):
             cached = self._margin_cache = best
         return cached
 
-    def _refine(self, s1: np.ndarray) -> np.ndarray:
+    def _guess(self, s1: np.ndarray) -> np.ndarray:
+        """q(s) interpolated linearly from the continuation's grid, (N, n)."""
+        return np.stack([np.interp(s1, self._grid, self._q[:, j])
+                         for j in range(self._q.shape[1])], axis=1)
+
+    def _refine(self, s1: np.ndarray, target: Pose | None = None) -> np.ndarray:
         """q(s) to full precision: interpolated from the grid, then Newton (N, n)."""
-        guess = np.stack([np.interp(s1, self._grid, self._q[:, j])
-                          for j in range(self._q.shape[1])], axis=1)
-        target = self._target(s1)
-        q, ok, err = newton_ik(self._kin, guess, target.position, target.rotation)
+        target = self._target(s1) if target is None else target
+        q, ok, err = newton_ik(self._kin, self._guess(s1), target.position, target.rotation)
         if not np.all(ok):
-            i = int(np.flatnonzero(~ok)[0])
-            raise self._unreachable(float(s1[i]), err[i], "Newton's method from the "
-                                    "continuation's grid does not converge")
+            self._raise_unconverged(s1, ok, err)
         return q
+
+    def _raise_unconverged(self, s1: np.ndarray, ok: np.ndarray, err: np.ndarray) -> None:
+        i = int(np.flatnonzero(~ok)[0])
+        raise self._unreachable(float(s1[i]), err[i], "Newton's method from the "
+                                "continuation's grid does not converge")
+
+    @staticmethod
+    def _parameters(s: np.ndarray) -> tuple[np.ndarray, bool]:
+        s_arr = np.asarray(s, dtype=float)
+        s1 = np.atleast_1d(s_arr)
+        bad = ~((s1 >= 0) & (s1 <= 1))
+        if np.any(bad):
+            raise PathError(f"s must lie in [0, 1], got {s1[bad][0]!r}")
+        return s1, s_arr.ndim == 0
+
+    def q(self, s: np.ndarray) -> np.ndarray:
+        """θ(s) [rad], shape (N, n) or (n,): :meth:`evaluate`'s θ without θ′ and θ″."""
+        s1, scalar = self._parameters(s)
+        q = self._refine(s1)
+        return q[0] if scalar else q
 
     def evaluate(self, s: np.ndarray) -> JointPathSample:
         """θ(s), θ'(s), θ''(s) [rad], exact; shapes (N, n) or (n,) for scalar ``s``.
@@ -350,20 +390,25 @@ class UrdfArmPath(ArmPath):
         θ to 1e-12 m and 1e-12 rad of the path's pose, θ′ and θ″ from the path's exact
         derivatives (see the module docstring).
         """
-        s_arr = np.asarray(s, dtype=float)
-        scalar = s_arr.ndim == 0
-        s1 = np.atleast_1d(s_arr)
-        bad = ~((s1 >= 0) & (s1 <= 1))
-        if np.any(bad):
-            raise PathError(f"s must lie in [0, 1], got {s1[bad][0]!r}")
-        q = self._refine(s1)
+        s1, scalar = self._parameters(s)
         g = self._target(s1)
-        jac = self._kin.tcp_jacobian(q)
-        twist = self._task(np.concatenate((g.first, g.omega), axis=1))
-        dq = np.linalg.solve(jac, twist[:, :, None])[:, :, 0]
-        rhs = (self._task(np.concatenate((g.second, g.omega_dot), axis=1))
-               - self._kin.tcp_jdot_qdot(q, dq))
-        ddq = np.linalg.solve(jac, rhs[:, :, None])[:, :, 0]
+        first = np.concatenate((g.first, g.omega), axis=1)
+        second = np.concatenate((g.second, g.omega_dot), axis=1)
+        compiled = compiled_chain(self._kin)
+        if compiled is not None:
+            sol = evaluate_poses(*compiled, self._guess(s1), g.position, g.rotation, first,
+                                 second, tolerances())
+            if not np.all(sol.converged):
+                self._raise_unconverged(s1, sol.converged, sol.error[:, compiled[2]])
+            if not np.all(sol.regular):
+                raise np.linalg.LinAlgError("Singular matrix")
+            q, dq, ddq = sol.q, sol.dq, sol.ddq
+        else:
+            q = self._refine(s1, g)
+            jac = self._kin.tcp_jacobian(q)
+            dq = np.linalg.solve(jac, self._task(first)[:, :, None])[:, :, 0]
+            rhs = self._task(second) - self._kin.tcp_jdot_qdot(q, dq)
+            ddq = np.linalg.solve(jac, rhs[:, :, None])[:, :, 0]
         if scalar:
             return JointPathSample(q[0], dq[0], ddq[0])
         return JointPathSample(q, dq, ddq)

@@ -28,7 +28,7 @@ Jacobian [z_k × (x − o_k); z_k] and, with q̈ = 0, the acceleration bias J̇q
 d_k = o_k − o_{k−1}, and at the point: p̈ = a_J + α_J × r + ω_J × (ω_J × r), r = x − o_J;
 ω̇ = α_J (pinocchio's classical acceleration, ``LOCAL_WORLD_ALIGNED``).
 
-Every kernel is self-contained in this module (numba's ``cache=True`` follows this file only).
+The kernels are in :mod:`coordspace.robots.urdf_kernels` (one self-contained module).
 """
 
 from __future__ import annotations
@@ -37,18 +37,24 @@ from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
-from numba import njit
+
+from coordspace.robots import urdf_kernels as _k
 
 __all__ = [
     "Chain",
     "FramePoint",
+    "PoseSolution",
+    "Tolerances",
     "capsule_points",
     "chain_from_model",
+    "continue_poses",
+    "evaluate_poses",
     "frame_jacobian",
     "frame_jdot_qdot",
     "frame_point",
     "frame_pose",
     "frame_pose_jacobian",
+    "newton_poses",
 ]
 
 
@@ -115,161 +121,13 @@ def frame_point(model: pin.Model, frame_id: int) -> FramePoint:
                       _c(frame.placement.translation))
 
 
-# ---------------------------------------------------------------------------- kernels
-@njit(cache=True)
-def _frames(q, rots, trans, axes, base_r, base_p, rot, org, zw):  # pragma: no cover - numba
-    """World frames (rot, org) of the base (index 0) and joints 1..n, and world axes zw."""
-    n = q.shape[0]
-    for a in range(3):
-        org[0, a] = base_p[a]
-        zw[0, a] = 0.0
-        for b in range(3):
-            rot[0, a, b] = base_r[a, b]
-    m = np.empty((3, 3))
-    r = np.empty((3, 3))
-    for k in range(n):
-        x, y, z = axes[k, 0], axes[k, 1], axes[k, 2]
-        c, s = np.cos(q[k]), np.sin(q[k])
-        v = 1.0 - c
-        r[0, 0], r[0, 1], r[0, 2] = c + x * x * v, x * y * v - z * s, x * z * v + y * s
-        r[1, 0], r[1, 1], r[1, 2] = x * y * v + z * s, c + y * y * v, y * z * v - x * s
-        r[2, 0], r[2, 1], r[2, 2] = x * z * v - y * s, y * z * v + x * s, c + z * z * v
-        for a in range(3):
-            acc = org[k, a]
-            for b in range(3):
-                acc += rot[k, a, b] * trans[k, b]
-                m[a, b] = (rot[k, a, 0] * rots[k, 0, b] + rot[k, a, 1] * rots[k, 1, b]
-                           + rot[k, a, 2] * rots[k, 2, b])
-            org[k + 1, a] = acc
-        for a in range(3):
-            zw[k + 1, a] = m[a, 0] * x + m[a, 1] * y + m[a, 2] * z
-            for b in range(3):
-                rot[k + 1, a, b] = m[a, 0] * r[0, b] + m[a, 1] * r[1, b] + m[a, 2] * r[2, b]
-
-
-@njit(cache=True)
-def _point(rot, org, joint, fr, fp, pos, out_rot):  # pragma: no cover - numba
-    """World pose (pos, out_rot) of a frame (fr, fp) fixed to joint ``joint``'s frame."""
-    for a in range(3):
-        acc = org[joint, a]
-        for b in range(3):
-            acc += rot[joint, a, b] * fp[b]
-            out_rot[a, b] = (rot[joint, a, 0] * fr[0, b] + rot[joint, a, 1] * fr[1, b]
-                             + rot[joint, a, 2] * fr[2, b])
-        pos[a] = acc
-
-
-@njit(cache=True)
-def _jacobian(org, zw, joint, pos, jac):  # pragma: no cover - numba
-    """World-aligned Jacobian (6, n) of the point ``pos`` fixed to joint ``joint``'s frame."""
-    n = jac.shape[1]
-    for k in range(n):
-        if k + 1 > joint:
-            for a in range(6):
-                jac[a, k] = 0.0
-            continue
-        z = zw[k + 1]
-        dx = pos[0] - org[k + 1, 0]
-        dy = pos[1] - org[k + 1, 1]
-        dz = pos[2] - org[k + 1, 2]
-        jac[0, k] = z[1] * dz - z[2] * dy
-        jac[1, k] = z[2] * dx - z[0] * dz
-        jac[2, k] = z[0] * dy - z[1] * dx
-        jac[3, k], jac[4, k], jac[5, k] = z[0], z[1], z[2]
-
-
-@njit(cache=True)
-def _cross(u0, u1, u2, v0, v1, v2):  # pragma: no cover - numba
-    return u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
-
-
-@njit(cache=True)
-def _pose_kernel(q, rots, trans, axes, base_r, base_p, joint, fr, fp,
-                 pos, out_rot):  # pragma: no cover - numba
-    n = q.shape[1]
-    rot = np.empty((n + 1, 3, 3))
-    org = np.empty((n + 1, 3))
-    zw = np.empty((n + 1, 3))
-    for i in range(q.shape[0]):
-        _frames(q[i], rots, trans, axes, base_r, base_p, rot, org, zw)
-        _point(rot, org, joint, fr, fp, pos[i], out_rot[i])
-
-
-@njit(cache=True)
-def _pose_jacobian_kernel(q, rots, trans, axes, base_r, base_p, joint, fr, fp,
-                          pos, out_rot, jac):  # pragma: no cover - numba
-    n = q.shape[1]
-    rot = np.empty((n + 1, 3, 3))
-    org = np.empty((n + 1, 3))
-    zw = np.empty((n + 1, 3))
-    for i in range(q.shape[0]):
-        _frames(q[i], rots, trans, axes, base_r, base_p, rot, org, zw)
-        _point(rot, org, joint, fr, fp, pos[i], out_rot[i])
-        _jacobian(org, zw, joint, pos[i], jac[i])
-
-
-@njit(cache=True)
-def _jdot_kernel(q, dq, rots, trans, axes, base_r, base_p, joint, fr, fp,
-                 out):  # pragma: no cover - numba
-    n = q.shape[1]
-    rot = np.empty((n + 1, 3, 3))
-    org = np.empty((n + 1, 3))
-    zw = np.empty((n + 1, 3))
-    pos = np.empty(3)
-    prot = np.empty((3, 3))
-    for i in range(q.shape[0]):
-        _frames(q[i], rots, trans, axes, base_r, base_p, rot, org, zw)
-        _point(rot, org, joint, fr, fp, pos, prot)
-        w0 = w1 = w2 = 0.0  # ω, α, a of the current frame's origin
-        al0 = al1 = al2 = 0.0
-        a0 = a1 = a2 = 0.0
-        for k in range(1, joint + 1):
-            d0 = org[k, 0] - org[k - 1, 0]
-            d1 = org[k, 1] - org[k - 1, 1]
-            d2 = org[k, 2] - org[k - 1, 2]
-            c0, c1, c2 = _cross(al0, al1, al2, d0, d1, d2)
-            e0, e1, e2 = _cross(w0, w1, w2, d0, d1, d2)
-            f0, f1, f2 = _cross(w0, w1, w2, e0, e1, e2)
-            a0, a1, a2 = a0 + c0 + f0, a1 + c1 + f1, a2 + c2 + f2
-            qd = dq[i, k - 1]
-            z0, z1, z2 = zw[k, 0], zw[k, 1], zw[k, 2]
-            g0, g1, g2 = _cross(w0, w1, w2, z0, z1, z2)
-            al0, al1, al2 = al0 + g0 * qd, al1 + g1 * qd, al2 + g2 * qd
-            w0, w1, w2 = w0 + z0 * qd, w1 + z1 * qd, w2 + z2 * qd
-        r0 = pos[0] - org[joint, 0]
-        r1 = pos[1] - org[joint, 1]
-        r2 = pos[2] - org[joint, 2]
-        c0, c1, c2 = _cross(al0, al1, al2, r0, r1, r2)
-        e0, e1, e2 = _cross(w0, w1, w2, r0, r1, r2)
-        f0, f1, f2 = _cross(w0, w1, w2, e0, e1, e2)
-        out[i, 0], out[i, 1], out[i, 2] = a0 + c0 + f0, a1 + c1 + f1, a2 + c2 + f2
-        out[i, 3], out[i, 4], out[i, 5] = al0, al1, al2
-
-
-@njit(cache=True)
-def _capsule_kernel(q, rots, trans, axes, base_r, base_p, cap_joint, cap_ends,
-                    out):  # pragma: no cover - numba
-    n = q.shape[1]
-    rot = np.empty((n + 1, 3, 3))
-    org = np.empty((n + 1, 3))
-    zw = np.empty((n + 1, 3))
-    for i in range(q.shape[0]):
-        _frames(q[i], rots, trans, axes, base_r, base_p, rot, org, zw)
-        for c in range(cap_joint.shape[0]):
-            j = cap_joint[c]
-            for e in range(2):
-                for a in range(3):
-                    out[i, c, e, a] = (org[j, a] + rot[j, a, 0] * cap_ends[c, e, 0]
-                                       + rot[j, a, 1] * cap_ends[c, e, 1]
-                                       + rot[j, a, 2] * cap_ends[c, e, 2])
-
-
 # ---------------------------------------------------------------------------- wrappers
 def frame_pose(chain: Chain, frame: FramePoint, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """World positions [m] (N, 3) and rotations (N, 3, 3) of a frame at configurations (N, n)."""
     q = _c(q)
     pos, rot = np.empty((len(q), 3)), np.empty((len(q), 3, 3))
-    _pose_kernel(q, *chain, frame.joint, frame.rotation, frame.translation, pos, rot)
+    _k.pose_kernel(q, *chain, frame.joint, frame.rotation, frame.translation, pos, rot,
+                   np.empty((0, 6, q.shape[1])), False)
     return pos, rot
 
 
@@ -279,8 +137,8 @@ def frame_pose_jacobian(chain: Chain, frame: FramePoint, q: np.ndarray
     q = _c(q)
     pos, rot = np.empty((len(q), 3)), np.empty((len(q), 3, 3))
     jac = np.empty((len(q), 6, q.shape[1]))
-    _pose_jacobian_kernel(q, *chain, frame.joint, frame.rotation, frame.translation,
-                          pos, rot, jac)
+    _k.pose_kernel(q, *chain, frame.joint, frame.rotation, frame.translation, pos, rot, jac,
+                   True)
     return pos, rot, jac
 
 
@@ -294,7 +152,7 @@ def frame_jdot_qdot(chain: Chain, frame: FramePoint, q: np.ndarray, dq: np.ndarr
     """J̇q̇ of a frame's origin (classical acceleration at q̈ = 0), world-aligned, (N, 6)."""
     q, dq = _c(q), _c(dq)
     out = np.empty((len(q), 6))
-    _jdot_kernel(q, dq, *chain, frame.joint, frame.rotation, frame.translation, out)
+    _k.bias_kernel(q, dq, *chain, frame.joint, frame.rotation, frame.translation, out)
     return out
 
 
@@ -310,5 +168,122 @@ def capsule_points(chain: Chain, joints: np.ndarray, ends: np.ndarray, q: np.nda
     """
     q = _c(q)
     out = np.empty((len(q), len(joints), 2, 3))
-    _capsule_kernel(q, *chain, np.ascontiguousarray(joints, dtype=np.int64), _c(ends), out)
+    _k.capsule_kernel(q, *chain, np.ascontiguousarray(joints, dtype=np.int64), _c(ends), out)
     return out
+
+
+# ---------------------------------------------------------------------------- Newton on poses
+class Tolerances(NamedTuple):
+    """Newton's method's stopping rule and step limit.
+
+    Attributes:
+        position: Largest position error [m] (norm of the task rows among x, y, z).
+        rotation: Largest rotation error [rad] (norm of the task rows among the rotation's).
+        steps: Largest number of Newton steps.
+    """
+
+    position: float
+    rotation: float
+    steps: int
+
+
+def newton_poses(chain: Chain, frame: FramePoint, rows: np.ndarray, q: np.ndarray,
+                 position: np.ndarray, rotation: np.ndarray, tol: Tolerances
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r"""Newton's method Δq = J⁻¹ e(q) on the pose error of a frame, every row on its own.
+
+    e = (p_target − p(q); log(R_target R(q)ᵀ)) [m, rad], world frame; J the world-aligned
+    Jacobian; both restricted to the task ``rows`` (square: as many rows as joints).
+
+    Args:
+        chain: The chain.
+        frame: The frame (the TCP).
+        rows: Task rows of the 6-D error, int (n,).
+        q: Initial guesses [rad], (N, n).
+        position: Target positions [m], (N, 3).
+        rotation: Target rotations, (N, 3, 3).
+        tol: Stopping rule.
+
+    Returns:
+        q [rad] (N, n); converged (N,); the full 6-D pose errors (N, 6) at the final q.
+    """
+    q = np.array(q, dtype=np.float64, order="C")
+    ok, err = np.empty(len(q), dtype=np.bool_), np.empty((len(q), 6))
+    _k.newton_kernel(q, _c(position), _c(rotation), rows, int(tol.steps), float(tol.position),
+                     float(tol.rotation), *chain, frame.joint, frame.rotation,
+                     frame.translation, ok, err)
+    return q, ok, err
+
+
+class PoseSolution(NamedTuple):
+    """:func:`evaluate_poses`: q to full precision and its first two path derivatives.
+
+    Attributes:
+        q: Joint angles [rad], (N, n).
+        converged: Whether Newton converged, (N,).
+        error: Final 6-D pose errors, (N, 6).
+        regular: Whether the task Jacobian at q is regular (θ′, θ″ are NaN where not), (N,).
+        dq: θ′ [rad per unit of the path parameter], (N, n).
+        ddq: θ″, (N, n).
+    """
+
+    q: np.ndarray
+    converged: np.ndarray
+    error: np.ndarray
+    regular: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+
+
+def evaluate_poses(chain: Chain, frame: FramePoint, rows: np.ndarray, q: np.ndarray,
+                   position: np.ndarray, rotation: np.ndarray, first: np.ndarray,
+                   second: np.ndarray, tol: Tolerances) -> PoseSolution:
+    r""":func:`newton_poses`, then θ′ = J⁻¹ first and θ″ = J⁻¹ (second − J̇(θ, θ′) θ′).
+
+    Args:
+        chain: The chain.
+        frame: The frame (the TCP).
+        rows: Task rows of the 6-D error, int (n,).
+        q: Initial guesses [rad], (N, n).
+        position: Target positions [m], (N, 3).
+        rotation: Target rotations, (N, 3, 3).
+        tol: Stopping rule.
+        first: The pose's first derivative (p′; ω) along the path, (N, 6).
+        second: Its second derivative (p″; ω′), (N, 6).
+    """
+    q = np.array(q, dtype=np.float64, order="C")
+    count, n = q.shape
+    ok, err = np.empty(count, dtype=np.bool_), np.empty((count, 6))
+    regular, dq, ddq = np.empty(count, dtype=np.bool_), np.empty((count, n)), np.empty((count, n))
+    _k.evaluate_kernel(q, _c(position), _c(rotation), _c(first), _c(second), rows,
+                       int(tol.steps), float(tol.position), float(tol.rotation), *chain,
+                       frame.joint, frame.rotation, frame.translation, ok, err, regular, dq, ddq)
+    return PoseSolution(q, ok, err, regular, dq, ddq)
+
+
+def continue_poses(chain: Chain, frame: FramePoint, rows: np.ndarray, start: int,
+                   qs: np.ndarray, dq_prev: np.ndarray, targets: tuple[np.ndarray, ...],
+                   grid: np.ndarray, tol: Tolerances, jump: tuple[float, float]) -> int:
+    """Continuation steps from ``start`` on a grid, in place; the first step left undone or −1.
+
+    Each step k: Newton from qs[k−1] + θ′_{k−1} Δs; θ′ at the solution with the right and
+    left twists; accepted if ‖Δq‖∞ ≤ jump[0] max(‖θ′_{k−1}‖∞, ‖θ′_left‖∞) Δs + jump[1] and
+    the trapezoid rule ½ (θ′_{k−1} + θ′_left) Δs matches Δq to a quarter (+ jump[1]).
+
+    Args:
+        chain: The chain.
+        frame: The frame (the TCP).
+        rows: Task rows of the 6-D error, int (n,).
+        start: First step (≥ 1).
+        qs: q on the grid [rad], (M, n), rows before ``start`` filled; updated in place.
+        dq_prev: θ′ at step start − 1, (n,); updated in place.
+        targets: Positions (M, 3), rotations (M, 3, 3), twists (M, 6), left-hand twists (M, 6).
+        grid: The grid of s, (M,).
+        tol: Newton's stopping rule.
+        jump: The jump factor and slack [rad].
+    """
+    pos, rot, twist, left = (_c(t) for t in targets)
+    return int(_k.continuation_kernel(
+        int(start), qs, dq_prev, pos, rot, twist, left, _c(grid), rows, int(tol.steps),
+        float(tol.position), float(tol.rotation), float(jump[0]), float(jump[1]), *chain,
+        frame.joint, frame.rotation, frame.translation))
