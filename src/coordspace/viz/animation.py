@@ -16,6 +16,7 @@ from coordspace.exceptions import ModelError
 from coordspace.geometry.pairs import capsule_distance_pairs
 from coordspace.geometry.segments import segment_closest_2d
 from coordspace.scenario import Scenario
+from coordspace.viz.animation_layout import cspace_axes, figure_legend
 from coordspace.viz.movie import WriterUnavailableError, render_animation
 from coordspace.viz.workspace import ROBOT_COLORS, capsule_outline, check_glyphs, font_families
 
@@ -96,10 +97,8 @@ def animation_frames(scenario: Scenario, sample, max_frames: int = MAX_FRAMES) -
         sample: Both robots at N instants: ``t`` (N,), ``robots[r].q`` (N, n_r) [rad] and
             ``robots[r].s`` (N,), e.g. a :class:`~coordspace.timing.TrajectorySample`.
         max_frames: Largest number of frames.
-
-    A 3-D scenario gives :func:`coordspace.viz.animation3d.animation_frames_3d`'s frames.
     """
-    if scenario.dimension == 3:
+    if scenario.dimension == 3:  # arms from URDF: capsule sets in space
         from coordspace.viz.animation3d import animation_frames_3d
 
         return animation_frames_3d(scenario, sample, max_frames)
@@ -298,32 +297,6 @@ def _workspace_axes(ax, scenario: Scenario, frames: AnimationFrames) -> dict:
     return artists
 
 
-def _cspace_axes(ax, distance_map, curves, scenario: Scenario) -> dict:
-    from coordspace.viz.cspace import plot_cspace
-
-    plot_cspace(distance_map, ax=ax, curves=curves, show_distance=False, legend=None)
-    ax.set_title(ax.get_title(), fontsize=6.5)
-    ax.tick_params(labelsize=5.5)
-    for r, (task, set_label) in enumerate(zip(scenario.robots, (ax.set_xlabel, ax.set_ylabel),
-                                              strict=True)):
-        set_label(f"s{r + 1}: path parameter of robot {r + 1} ({task.name})", fontsize=6)
-    (trace,) = ax.plot([], [], "-", color="black", lw=1.0, label="(s1, s2) so far")
-    (point,) = ax.plot([], [], "o", color="black", mec="white", ms=5, zorder=7)
-    return {"cs_point": point, "cs_trace": trace}
-
-
-def _figure_legend(fig, axes) -> None:
-    """One legend for every axes, in a row under them: it covers neither the arms nor the map."""
-    handles, labels = [], []
-    for ax in axes:
-        h, lab = ax.get_legend_handles_labels()
-        handles += h
-        labels += lab
-    fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.0),
-               ncol=4 if len(axes) > 1 else 2, fontsize=5.2, markerscale=0.6,
-               handlelength=2.0, columnspacing=1.2, frameon=False)
-
-
 def animate(
     scenario: Scenario,
     sample,
@@ -343,11 +316,8 @@ def animate(
 
     The figure is a plain :class:`matplotlib.figure.Figure` with an Agg canvas (no pyplot, no
     window). The returned animation carries ``scene``, an :class:`AnimationScene` (the
-    artists, the frames, ``scene.draw(k)``).
-
-    A 3-D scenario (arms from URDF) is animated in 3-D by
-    :func:`coordspace.viz.animation3d.animate_3d` (its scene an
-    :class:`~coordspace.viz.animation3d.AnimationScene3D`), with the same arguments.
+    artists, the frames, ``scene.draw(k)``). A 3-D scenario (arms from URDF) is drawn in 3-D
+    by :func:`coordspace.viz.animation3d.animate_3d`, with the same arguments.
 
     Args:
         scenario: The scenario.
@@ -392,10 +362,10 @@ def _animation(scenario, frames, distance_map, curves, fps, figsize):
     artists = _workspace_axes(ax_ws, scenario, frames)
     ax_ws.set_title(scenario.name, fontsize=6.5)
     if with_map:
-        artists.update(_cspace_axes(ax_cs, distance_map, curves, scenario))
+        artists.update(cspace_axes(ax_cs, distance_map, curves, scenario))
     for ax in fig.axes:
         ax.set_anchor("N")  # equal aspect: spare height goes under the axes, to the legend
-    _figure_legend(fig, fig.axes)
+    figure_legend(fig, fig.axes)
     fig.subplots_adjust(left=0.08, right=0.98, bottom=0.2, top=0.93, wspace=0.25)
     scene = AnimationScene(fig, frames, fps, scenario, artists)
     scene.draw(0)

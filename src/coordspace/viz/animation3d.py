@@ -24,10 +24,9 @@ from coordspace.viz.animation import (
     FIGSIZE,
     MAX_FRAMES,
     AnimationScene,
-    _cspace_axes,
-    _figure_legend,
     frame_indices,
 )
+from coordspace.viz.animation_layout import cspace_axes, figure_legend
 from coordspace.viz.workspace import ROBOT_COLORS, check_glyphs, font_families
 from coordspace.viz.workspace3d import (
     capsule_artist,
@@ -323,10 +322,10 @@ def _animation_3d(scenario, frames, distance_map, curves, fps, figsize):
     artists = _workspace_axes_3d(ax_ws, scenario, frames)
     ax_ws.set_title(scenario.name, fontsize=6.5)
     if with_map:
-        artists.update(_cspace_axes(ax_cs, distance_map, curves, scenario))
+        artists.update(cspace_axes(ax_cs, distance_map, curves, scenario))
     for ax in fig.axes:
         ax.set_anchor("N")
-    _figure_legend(fig, fig.axes)
+    figure_legend(fig, fig.axes)
     fig.subplots_adjust(left=0.04, right=0.98, bottom=0.2, top=0.93, wspace=WSPACE)
     scene = AnimationScene3D(fig, frames, fps, scenario, artists)
     scene.draw(0)
