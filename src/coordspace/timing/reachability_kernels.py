@@ -1,8 +1,9 @@
 r"""The backward and forward passes of the reachability method (TOPP-RA), as numba kernels.
 
 See :mod:`~coordspace.timing.reachability` for the method. :func:`solve_passes` runs the
-backward pass (the controllable sets K_i from the end, each stage's LP solved by
-:func:`~coordspace.timing.reachability_planes.project`) and the forward pass (from the start,
+backward pass (the controllable sets K_i from the end, each stage's half-planes collected by
+:func:`own_planes`, :func:`add_rows` and :func:`add_plane`, its LP solved by
+:func:`~coordspace.timing.reachability_planes.project_fast`) and the forward pass (from the start,
 the largest admissible u = σ̈ that stays controllable) and returns a :class:`Passes`, one of
 the status codes below and the stage where it arose.
 """
@@ -19,12 +20,10 @@ from coordspace.timing.reachability_planes import (
     NEXT_LOWER,
     NEXT_UPPER,
     X_MAX,
-    add_plane,
-    add_rows,
+    X_NONNEGATIVE,
     half_planes,
-    own_planes,
     project,
-    record_binding,
+    project_fast,
 )
 
 __all__ = [
@@ -35,7 +34,9 @@ __all__ = [
     "START_HIGH",
     "START_LOW",
     "UNBOUNDED",
+    "KnotRows",
     "Passes",
+    "RowCoefficients",
     "StageRows",
     "solve_passes",
 ]
@@ -47,6 +48,37 @@ NONE = -100
 #: Status codes of :func:`solve_passes`: solved; a controllable set is empty; x_start above
 #: or below the first one; σ̈ unbounded above on a stage; x_end above x_max at σ = 1.
 OK, EMPTY, START_HIGH, START_LOW, UNBOUNDED, END_HIGH = range(6)
+
+
+class RowCoefficients(NamedTuple):
+    """The rows' A u + B x + C at every knot, shape (N, K) each (u = σ̈, x = σ̇², [1/s²])."""
+
+    #: A: coefficient of u.
+    accel: np.ndarray
+    #: B: coefficient of x.
+    speed: np.ndarray
+    #: C: the constant term (the rows' units: N·m, rad/s², ...).
+    offset: np.ndarray
+
+
+class KnotRows(NamedTuple):
+    """What the kernels read of :class:`LinearConstraints`, N knots and K rows."""
+
+    #: A, B, C at the knots (from the right: the start of a stage sees these).
+    right: RowCoefficients
+    #: A, B, C at the knots from the left (the end of a stage, interpolation scheme).
+    left: RowCoefficients
+    #: ℓ, shape (N, K) (−inf where none).
+    lower: np.ndarray
+    #: h, shape (N, K) (+inf where none).
+    upper: np.ndarray
+    #: Upper bound of x [1/s²], shape (N,) (inf where none).
+    x_max: np.ndarray
+    #: Per row, shape (K,): |coefficient of u| below this bounds x alone (from |A|).
+    accel_zero: np.ndarray
+    #: Per row, shape (K,): the same from |B|; for the end knot's rows, where u's coefficient
+    #: is A + 2Δ B, the threshold is accel_zero + 2Δ speed_zero.
+    speed_zero: np.ndarray
 
 
 class StageRows(NamedTuple):
@@ -80,6 +112,59 @@ class Passes(NamedTuple):
     #: Tags (:attr:`HalfPlanes.tag`) of the half-planes that bound or empty the failing set,
     #: as in :attr:`HalfPlanes.binding`; ``NONE``: none. int64, shape (4,).
     tags: np.ndarray
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def add_rows(planes, n, i, coefficients, rows, du, at_next):
+    """Append the half-planes of knot i's rows, u entering with coefficient A + du B.
+
+    A, B, C come from ``coefficients`` (``rows.right`` or ``rows.left``); ``at_next`` (0 or
+    1: the stage's end knot) is recorded in the tags.
+    """
+    accel, speed, offset = coefficients.accel, coefficients.speed, coefficients.offset
+    for k in range(accel.shape[1]):
+        accel_k = accel[i, k] + du * speed[i, k]
+        zero_k = rows.accel_zero[k] + du * rows.speed_zero[k]
+        speed_k = speed[i, k]
+        offset_k = offset[i, k]
+        for side in range(2):
+            bound = rows.upper[i, k] if side == 1 else rows.lower[i, k]
+            if np.isfinite(bound):
+                sign = 1.0 if side == 1 else -1.0
+                planes.alpha[n] = sign * accel_k
+                planes.beta[n] = sign * speed_k
+                planes.gamma[n] = sign * (bound - offset_k)
+                planes.magnitude[n] = abs(bound) + abs(offset_k)
+                planes.zero[n] = zero_k
+                planes.tag[n] = 4 * k + 2 * at_next + side
+                n += 1
+    return n
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def add_plane(planes, n, alpha, beta, gamma, tag):
+    """Append the half-plane α u + β x ≤ γ (bounding x alone when α = 0)."""
+    planes.alpha[n], planes.beta[n], planes.gamma[n] = alpha, beta, gamma
+    planes.magnitude[n], planes.zero[n], planes.tag[n] = abs(gamma), 0.0, tag
+    return n + 1
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def own_planes(planes, i, rows):
+    """Fill the half-planes of knot i alone (its rows, 0 ≤ x ≤ x_max); their count."""
+    n = add_rows(planes, 0, i, rows.right, rows, 0.0, 0)
+    n = add_plane(planes, n, 0.0, -1.0, 0.0, X_NONNEGATIVE)
+    if np.isfinite(rows.x_max[i]):
+        n = add_plane(planes, n, 0.0, 1.0, rows.x_max[i], X_MAX)
+    return n
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def record_binding(planes, tags):
+    """tags[j] = the tag of binding half-plane j, where there is one."""
+    for j in range(4):
+        if planes.binding[j] >= 0:
+            tags[j] = planes.tag[planes.binding[j]]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -142,7 +227,7 @@ def _backward_pass(sigma, rows, interpolation, x_end, stage_rows, out):
         n = add_plane(planes, n, -two_delta, -1.0, -controllable[i + 1, 0], NEXT_LOWER)
         if np.isfinite(controllable[i + 1, 1]):
             n = add_plane(planes, n, two_delta, 1.0, controllable[i + 1, 1], NEXT_UPPER)
-        lo, hi, slack_lo, slack_hi, hi_own, empty = project(planes, n, n_own)
+        lo, hi, slack_lo, slack_hi, hi_own, empty = project_fast(planes, n, n_own)
         if empty:
             record_binding(planes, out.tags)
             return EMPTY, i, slack_lo, slack_hi

@@ -1,10 +1,11 @@
 r"""One stage's LP of the reachability method in closed form, as numba kernels.
 
-A stage's constraints are half-planes α u + β x ≤ γ in (u, x) = (σ̈, σ̇² [1/s²]), collected
-in a :class:`HalfPlanes` from the rows of a :class:`KnotRows` (:func:`own_planes`,
-:func:`add_rows`, :func:`add_plane`); :func:`project` projects them onto x by eliminating
-u (Fourier–Motzkin). See :mod:`~coordspace.timing.reachability` for the method and
-:mod:`~coordspace.timing.reachability_kernels` for the passes that use these.
+A stage's constraints are half-planes α u + β x ≤ γ in (u, x) = (σ̈, σ̇² [1/s²]), collected in
+a :class:`HalfPlanes` by :mod:`~coordspace.timing.reachability_kernels` (which runs the passes).
+:func:`project` projects them onto x by eliminating u (Fourier–Motzkin: every lower bound of u
+paired with every upper bound, O(M²)); :func:`project_fast` returns the same numbers bit for
+bit in O(M) where it can certify them, else calls :func:`project`. See
+:mod:`~coordspace.timing.reachability` for the method.
 """
 
 from __future__ import annotations
@@ -22,14 +23,9 @@ __all__ = [
     "X_NONNEGATIVE",
     "ZERO_INERTIA",
     "HalfPlanes",
-    "KnotRows",
-    "RowCoefficients",
-    "add_plane",
-    "add_rows",
     "half_planes",
-    "own_planes",
     "project",
-    "record_binding",
+    "project_fast",
 ]
 
 #: Relative slack on every right-hand side when deciding that a set is empty; within it, a
@@ -43,37 +39,6 @@ _PARALLEL = 1e-13
 #: Tags of the half-planes that are not constraint rows (rows are 4 k + 2 next + upper):
 #: x ≥ 0, x ≤ x_max, x_{i+1} ≥ lo_{i+1}, x_{i+1} ≤ hi_{i+1}.
 X_NONNEGATIVE, X_MAX, NEXT_LOWER, NEXT_UPPER = -1, -2, -3, -4
-
-
-class RowCoefficients(NamedTuple):
-    """The rows' A u + B x + C at every knot, shape (N, K) each (u = σ̈, x = σ̇², [1/s²])."""
-
-    #: A: coefficient of u.
-    accel: np.ndarray
-    #: B: coefficient of x.
-    speed: np.ndarray
-    #: C: the constant term (the rows' units: N·m, rad/s², ...).
-    offset: np.ndarray
-
-
-class KnotRows(NamedTuple):
-    """What the kernels read of :class:`LinearConstraints`, N knots and K rows."""
-
-    #: A, B, C at the knots (from the right: the start of a stage sees these).
-    right: RowCoefficients
-    #: A, B, C at the knots from the left (the end of a stage, interpolation scheme).
-    left: RowCoefficients
-    #: ℓ, shape (N, K) (−inf where none).
-    lower: np.ndarray
-    #: h, shape (N, K) (+inf where none).
-    upper: np.ndarray
-    #: Upper bound of x [1/s²], shape (N,) (inf where none).
-    x_max: np.ndarray
-    #: Per row, shape (K,): |coefficient of u| below this bounds x alone (from |A|).
-    accel_zero: np.ndarray
-    #: Per row, shape (K,): the same from |B|; for the end knot's rows, where u's coefficient
-    #: is A + 2Δ B, the threshold is accel_zero + 2Δ speed_zero.
-    speed_zero: np.ndarray
 
 
 class HalfPlanes(NamedTuple):
@@ -99,6 +64,18 @@ class HalfPlanes(NamedTuple):
     #: The half-planes that make the lower end of x ([0:2]) and the upper end ([2:4]), or that
     #: conflict when the set is empty; −1: none. int64, shape (4,).
     binding: np.ndarray
+    #: Scratch of :func:`project_fast`: γ / α (u on the half-plane's line at x = 0), −β / α
+    #: (its slope du/dx) and line values or certificate margins, shape (M,) each; subsets of
+    #: ``lows`` and ``highs``, int64, shape (M,) each.
+    intercept: np.ndarray
+    slope: np.ndarray
+    value: np.ndarray
+    sub_lows: np.ndarray
+    sub_highs: np.ndarray
+    #: :func:`project_fast`'s pairs (low, high) of the last stage's vertices of the pairs'
+    #: upper end, lower end and upper end of the own half-planes (the next stage's first
+    #: guesses); −1: none. int64, shape (6,).
+    hint: np.ndarray
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -117,13 +94,10 @@ def _slack(planes, p, q, value):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def project(planes, n, n_own):
-    """Projection onto x of {(u, x) : α u + β x ≤ γ} over the first n half-planes.
+def _classify(planes, n, n_own):
+    """Sort the first n half-planes into lows and highs (of u), apply those of x alone.
 
-    Returns (lo, hi, slack_lo, slack_hi, hi_own, empty), hi_own the upper end for the first
-    ``n_own`` half-planes alone. ``planes.binding`` receives the half-planes that make lo
-    ([0:2]) and hi ([2:4]), or, when empty, that conflict. p bounds u from below, q from
-    above.
+    Returns (lo, hi, hi_own, n_lows, n_highs, empty), ``binding`` as in :func:`project`.
     """
     alpha, beta, gamma, magnitude = planes.alpha, planes.beta, planes.gamma, planes.magnitude
     zero, lows, highs, binding = planes.zero, planes.lows, planes.highs, planes.binding
@@ -153,7 +127,24 @@ def project(planes, n, n_own):
                     binding[0], binding[1] = plane, -1
             elif gamma[plane] < -FEASIBILITY_TOLERANCE * magnitude[plane]:
                 binding[0], binding[1] = plane, -1
-                return lo, hi, 0.0, 0.0, hi_own, True
+                return lo, hi, hi_own, n_lows, n_highs, True
+    return lo, hi, hi_own, n_lows, n_highs, False
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def project(planes, n, n_own):
+    """Projection onto x of {(u, x) : α u + β x ≤ γ} over the first n half-planes.
+
+    Returns (lo, hi, slack_lo, slack_hi, hi_own, empty), hi_own the upper end for the first
+    ``n_own`` half-planes alone. ``planes.binding`` receives the half-planes that make lo
+    ([0:2]) and hi ([2:4]), or, when empty, that conflict. p bounds u from below, q from
+    above.
+    """
+    alpha, beta, gamma, magnitude = planes.alpha, planes.beta, planes.gamma, planes.magnitude
+    lows, highs, binding = planes.lows, planes.highs, planes.binding
+    lo, hi, hi_own, n_lows, n_highs, empty = _classify(planes, n, n_own)
+    if empty:
+        return lo, hi, 0.0, 0.0, hi_own, True
     for j_low in range(n_lows):
         p = lows[j_low]
         alpha_p, beta_p, gamma_p = alpha[p], beta[p], gamma[p]
@@ -180,6 +171,16 @@ def project(planes, n, n_own):
             elif rhs < lo * x_coef:
                 lo = rhs / x_coef
                 binding[0], binding[1] = p, q
+    return _finish(planes, lo, hi, hi_own)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _finish(planes, lo, hi, hi_own):
+    """:func:`project`'s result from the ends lo, hi made by ``binding``.
+
+    lo ≥ 0, and ends that cross within their tolerance are the point between them.
+    """
+    binding = planes.binding
     slack_lo = _slack(planes, binding[0], binding[1], lo)
     slack_hi = _slack(planes, binding[2], binding[3], hi)
     if not lo > 0.0:
@@ -191,57 +192,198 @@ def project(planes, n, n_own):
     return lo, hi, slack_lo, slack_hi, hi_own, False
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def add_rows(planes, n, i, coefficients, rows, du, at_next):
-    """Append the half-planes of knot i's rows, u entering with coefficient A + du B.
+# project_fast: with at most this many pairs (lows × highs) the pairing itself is as fast
+_FEW_PAIRS = 64
+# the certificate's window about a vertex, relative to its |x|; the allowance for round-off,
+# relative to the terms; Newton steps to a vertex; a line within _TIE (relative to its terms)
+# of the extreme value stays the extreme one
+_WINDOW = 1e-10
+_ROUNDING = 1e-14
+_STEPS = 8
+_TIE = 1e-12
 
-    A, B, C come from ``coefficients`` (``rows.right`` or ``rows.left``); ``at_next`` (0 or
-    1: the stage's end knot) is recorded in the tags.
+
+@njit(cache=True, inline="always", error_model="numpy")
+def project_fast(planes, n, n_own):
+    r""":func:`project`'s result, bit for bit, in O(M) for M half-planes where it is certified.
+
+    Each end (lo, hi and hi_own) is a vertex of the lines u = (γ − β x) / α: a pair (p, q)
+    whose lines cross there, the largest lower bound of u meeting the smallest upper bound.
+    Newton's method on max_p u_p(x) − min_q u_q(x) (convex) finds it from the pair of the
+    last stage (``planes.hint``) or from the lines that dominate far out. Every pair's
+    bound of x exceeds the vertex's x₀ by (g_p + g_q) / (slope_p − slope_q), g the gaps
+    between the lines and the vertex at x₀; the half-planes whose gap exceeds a margin
+    (window + round-off) cannot make, nor change, the pairing's result, so only the pairs of
+    the others are formed, in :func:`project`'s order and arithmetic. Where a step of this
+    cannot be certified (no vertex, a pair's bound within the window's edge, a parallel
+    pair that empties the set, ...), :func:`project` runs instead.
     """
-    accel, speed, offset = coefficients.accel, coefficients.speed, coefficients.offset
-    for k in range(accel.shape[1]):
-        accel_k = accel[i, k] + du * speed[i, k]
-        zero_k = rows.accel_zero[k] + du * rows.speed_zero[k]
-        speed_k = speed[i, k]
-        offset_k = offset[i, k]
-        for side in range(2):
-            bound = rows.upper[i, k] if side == 1 else rows.lower[i, k]
-            if np.isfinite(bound):
-                sign = 1.0 if side == 1 else -1.0
-                planes.alpha[n] = sign * accel_k
-                planes.beta[n] = sign * speed_k
-                planes.gamma[n] = sign * (bound - offset_k)
-                planes.magnitude[n] = abs(bound) + abs(offset_k)
-                planes.zero[n] = zero_k
-                planes.tag[n] = 4 * k + 2 * at_next + side
-                n += 1
-    return n
+    alpha, beta, gamma = planes.alpha, planes.beta, planes.gamma
+    lows, highs, intercept, slope = planes.lows, planes.highs, planes.intercept, planes.slope
+    lo, hi, hi_own, n_lows, n_highs, empty = _classify(planes, n, n_own)
+    if empty:
+        return lo, hi, 0.0, 0.0, hi_own, True
+    if n_lows * n_highs > _FEW_PAIRS:
+        for j in range(n_lows + n_highs):
+            k = lows[j] if j < n_lows else highs[j - n_lows]
+            intercept[k] = gamma[k] / alpha[k]
+            slope[k] = -beta[k] / alpha[k]
+        ok, hi = _bound(planes, n_lows, n_highs, n, 0, hi)
+        if ok:
+            ok, lo = _bound(planes, n_lows, n_highs, n, 1, lo)
+        if ok:
+            ok, hi_own = _bound(planes, n_lows, n_highs, n_own, 2, hi_own)
+        if ok:
+            return _finish(planes, lo, hi, hi_own)
+        planes.hint[:] = -1
+    return project(planes, n, n_own)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def add_plane(planes, n, alpha, beta, gamma, tag):
-    """Append the half-plane α u + β x ≤ γ (bounding x alone when α = 0)."""
-    planes.alpha[n], planes.beta[n], planes.gamma[n] = alpha, beta, gamma
-    planes.magnitude[n], planes.zero[n], planes.tag[n] = abs(gamma), 0.0, tag
-    return n + 1
+def _bound(planes, n_lows, n_highs, limit, mode, state):
+    """(certified, end): hi (mode 0), lo (1) or hi_own (2, ``limit`` = n_own).
+
+    ``state`` is the end that the half-planes bounding x alone make.
+    """
+    top = mode != 1
+    found, x0, u0 = _vertex(planes, n_lows, n_highs, limit, top, 2 * mode)
+    if not found:
+        return False, state
+    n_sub_lows, n_sub_highs, window, scale = _subset(planes, n_lows, n_highs, limit, top, x0,
+                                                     u0, state)
+    return _pair_subset(planes, n_sub_lows, n_sub_highs, mode, x0, window, scale, state)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def own_planes(planes, i, rows):
-    """Fill the half-planes of knot i alone (its rows, 0 ≤ x ≤ x_max); their count."""
-    n = add_rows(planes, 0, i, rows.right, rows, 0.0, 0)
-    n = add_plane(planes, n, 0.0, -1.0, 0.0, X_NONNEGATIVE)
-    if np.isfinite(rows.x_max[i]):
-        n = add_plane(planes, n, 0.0, 1.0, rows.x_max[i], X_MAX)
-    return n
+def _extreme(indices, count, limit, intercept, slope, value, x, current, sign):
+    """The line of ``indices[:count]`` (below ``limit``) with the largest (sign 1) u at x.
+
+    Or the smallest (sign −1); ``current`` on a near tie. Their u at x go to ``value``.
+    """
+    best, best_u = -1, -np.inf
+    for j in range(count):
+        k = indices[j]
+        if k < limit:
+            u = intercept[k] + slope[k] * x
+            value[k] = u
+            if sign * u > best_u:
+                best, best_u = k, sign * u
+    if sign * value[current] >= best_u - _TIE * (abs(intercept[current])
+                                                 + abs(slope[current] * x)):
+        best = current
+    return best
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def record_binding(planes, tags):
-    """tags[j] = the tag of binding half-plane j, where there is one."""
-    for j in range(4):
-        if planes.binding[j] >= 0:
-            tags[j] = planes.tag[planes.binding[j]]
+def _vertex(planes, n_lows, n_highs, limit, top, slot):
+    """(found, x₀, u₀): the vertex of the upper (``top``) or lower end of x.
+
+    The lines' u at x₀ go to ``planes.value``, the vertex's pair to ``planes.hint[slot:]``.
+    """
+    alpha, zero, lows, highs = planes.alpha, planes.zero, planes.lows, planes.highs
+    intercept, slope, value, hint = planes.intercept, planes.slope, planes.value, planes.hint
+    sign = 1.0 if top else -1.0
+    p, q = hint[slot], hint[slot + 1]
+    if not (0 <= p < limit and 0 <= q < limit and alpha[p] < -zero[p] and alpha[q] > zero[q]):
+        p = q = -1  # the lines that bound u as x → ±∞
+        for j in range(n_lows):
+            k = lows[j]
+            if k < limit and (p < 0 or sign * slope[k] > sign * slope[p]):
+                p = k
+        for j in range(n_highs):
+            k = highs[j]
+            if k < limit and (q < 0 or sign * slope[k] < sign * slope[q]):
+                q = k
+        if p < 0 or q < 0:
+            return False, 0.0, 0.0
+    for _ in range(_STEPS):
+        slope_gap = slope[p] - slope[q]
+        if not sign * slope_gap > 0.0:
+            return False, 0.0, 0.0
+        x = (intercept[q] - intercept[p]) / slope_gap
+        p_next = _extreme(lows, n_lows, limit, intercept, slope, value, x, p, 1.0)
+        q_next = _extreme(highs, n_highs, limit, intercept, slope, value, x, q, -1.0)
+        if p_next == p and q_next == q:
+            hint[slot], hint[slot + 1] = p, q
+            return True, x, value[p]
+        p, q = p_next, q_next
+    return False, 0.0, 0.0
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _subset(planes, n_lows, n_highs, limit, top, x0, u0, state):
+    """The half-planes that may make the end at the vertex (x₀, u₀), into the sub_ lists.
+
+    Returns (the counts of ``sub_lows`` and ``sub_highs``, the window, the scale of x).
+    """
+    lows, highs, intercept, slope, value = (planes.lows, planes.highs, planes.intercept,
+                                            planes.slope, planes.value)
+    window = _WINDOW * abs(x0)
+    scale = abs(x0) + 2.0 * window
+    if (state <= x0 + window) if top else (state >= x0 - window):
+        scale = max(scale, abs(state))
+    cut = 0.0
+    for j in range(n_lows + n_highs):
+        k = lows[j] if j < n_lows else highs[j - n_lows]
+        if k < limit:
+            gap = u0 - value[k] if j < n_lows else value[k] - u0
+            value[k] = gap - 2.0 * window * abs(slope[k]) - _ROUNDING * (
+                abs(intercept[k]) + scale * abs(slope[k]) + abs(u0))
+            cut = min(cut, value[k])
+    n_sub_lows = n_sub_highs = 0
+    for j in range(n_lows + n_highs):
+        k = lows[j] if j < n_lows else highs[j - n_lows]
+        if k < limit and value[k] <= -cut:
+            if j < n_lows:
+                planes.sub_lows[n_sub_lows] = k
+                n_sub_lows += 1
+            else:
+                planes.sub_highs[n_sub_highs] = k
+                n_sub_highs += 1
+    return n_sub_lows, n_sub_highs, window, scale
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _pair_subset(planes, n_sub_lows, n_sub_highs, mode, x0, window, scale, state):
+    """(certified, end): :func:`project`'s pairing over the subset, from ``state``."""
+    alpha, beta, gamma, magnitude = planes.alpha, planes.beta, planes.gamma, planes.magnitude
+    sub_lows, sub_highs, binding = planes.sub_lows, planes.sub_highs, planes.binding
+    top = mode != 1
+    sign = 1.0 if top else -1.0
+    beyond = sign * (state - x0)
+    if 0.5 * window < beyond <= window:
+        return False, state
+    near = beyond <= window
+    for j_low in range(n_sub_lows):
+        p = sub_lows[j_low]
+        alpha_p, beta_p, gamma_p = alpha[p], beta[p], gamma[p]
+        for j_high in range(n_sub_highs):
+            q = sub_highs[j_high]
+            alpha_q = alpha[q]
+            x_coef = alpha_q * beta_p - alpha_p * beta[q]
+            rhs = alpha_q * gamma_p - alpha_p * gamma[q]
+            if abs(x_coef) <= _PARALLEL * (alpha_q * abs(beta_p) - alpha_p * abs(beta[q])):
+                if rhs < -FEASIBILITY_TOLERANCE * (alpha_q * magnitude[p]
+                                                   - alpha_p * magnitude[q]):
+                    return False, state
+                continue
+            if (x_coef > 0.0) != top:
+                continue
+            bound = rhs / x_coef
+            beyond = sign * (bound - x0)
+            if beyond <= 0.5 * window:
+                if abs(bound) > scale:
+                    return False, state
+                near = True
+            elif beyond <= window:
+                return False, state
+            if rhs < state * x_coef:
+                state = bound
+                if mode == 0:
+                    binding[2], binding[3] = p, q
+                elif mode == 1:
+                    binding[0], binding[1] = p, q
+    return near, state
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -250,4 +392,6 @@ def half_planes(size):
     return HalfPlanes(np.empty(size), np.empty(size), np.empty(size), np.empty(size),
                       np.empty(size), np.empty(size, dtype=np.int64),
                       np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64),
-                      np.empty(4, dtype=np.int64))
+                      np.empty(4, dtype=np.int64), np.empty(size), np.empty(size),
+                      np.empty(size), np.empty(size, dtype=np.int64),
+                      np.empty(size, dtype=np.int64), np.full(6, -1, dtype=np.int64))
