@@ -21,7 +21,7 @@ from coordspace.timing.reachability_planes import (
     NEXT_UPPER,
     X_MAX,
     X_NONNEGATIVE,
-    half_planes,
+    HalfPlanes,
     project,
     project_fast,
 )
@@ -38,6 +38,11 @@ __all__ = [
     "Passes",
     "RowCoefficients",
     "StageRows",
+    "add_plane",
+    "add_rows",
+    "half_planes",
+    "own_planes",
+    "record_binding",
     "solve_passes",
 ]
 
@@ -112,6 +117,17 @@ class Passes(NamedTuple):
     #: Tags (:attr:`HalfPlanes.tag`) of the half-planes that bound or empty the failing set,
     #: as in :attr:`HalfPlanes.binding`; ``NONE``: none. int64, shape (4,).
     tags: np.ndarray
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def half_planes(size):
+    """Empty :class:`HalfPlanes` of ``size`` slots."""
+    return HalfPlanes(np.empty(size), np.empty(size), np.empty(size), np.empty(size),
+                      np.empty(size), np.empty(size, dtype=np.int64),
+                      np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64),
+                      np.empty(4, dtype=np.int64), np.empty(size), np.empty(size),
+                      np.empty(size), np.empty(size, dtype=np.int64),
+                      np.empty(size, dtype=np.int64), np.full(6, -1, dtype=np.int64))
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -23,7 +23,6 @@ __all__ = [
     "X_NONNEGATIVE",
     "ZERO_INERTIA",
     "HalfPlanes",
-    "half_planes",
     "project",
     "project_fast",
 ]
@@ -247,8 +246,8 @@ def _bound(planes, n_lows, n_highs, limit, mode, state):
     """
     top = mode != 1
     found, x0, u0 = _vertex(planes, n_lows, n_highs, limit, top, 2 * mode)
-    if not found:
-        return False, state
+    if found != 1:  # no pair bounds hi_own (its parallel pairs are hi's)
+        return found == 0 and mode == 2, state
     n_sub_lows, n_sub_highs, window, scale = _subset(planes, n_lows, n_highs, limit, top, x0,
                                                      u0, state)
     return _pair_subset(planes, n_sub_lows, n_sub_highs, mode, x0, window, scale, state)
@@ -276,26 +275,40 @@ def _extreme(indices, count, limit, intercept, slope, value, x, current, sign):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _vertex(planes, n_lows, n_highs, limit, top, slot):
-    """(found, x₀, u₀): the vertex of the upper (``top``) or lower end of x.
+    """(found, x₀, u₀) of the upper (``top``) or lower end of x; found 1: the vertex.
 
-    The lines' u at x₀ go to ``planes.value``, the vertex's pair to ``planes.hint[slot:]``.
+    found 0: no pair bounds that end (no pair's lines close in beyond round-off), −1: not
+    found. The lines' u at x₀ go to ``planes.value``, its pair to ``planes.hint[slot:]``.
     """
     alpha, zero, lows, highs = planes.alpha, planes.zero, planes.lows, planes.highs
-    intercept, slope, value, hint = planes.intercept, planes.slope, planes.value, planes.hint
+    slope, hint = planes.slope, planes.hint
     sign = 1.0 if top else -1.0
     p, q = hint[slot], hint[slot + 1]
-    if not (0 <= p < limit and 0 <= q < limit and alpha[p] < -zero[p] and alpha[q] > zero[q]):
-        p = q = -1  # the lines that bound u as x → ±∞
-        for j in range(n_lows):
-            k = lows[j]
-            if k < limit and (p < 0 or sign * slope[k] > sign * slope[p]):
-                p = k
-        for j in range(n_highs):
-            k = highs[j]
-            if k < limit and (q < 0 or sign * slope[k] < sign * slope[q]):
-                q = k
-        if p < 0 or q < 0:
-            return False, 0.0, 0.0
+    if 0 <= p < limit and 0 <= q < limit and alpha[p] < -zero[p] and alpha[q] > zero[q]:
+        found, x, u = _newton(planes, n_lows, n_highs, limit, sign, slot, p, q)
+        if found:
+            return 1, x, u
+    p = q = -1  # from the lines that bound u as x → ±∞
+    for j in range(n_lows):
+        k = lows[j]
+        if k < limit and (p < 0 or sign * slope[k] > sign * slope[p]):
+            p = k
+    for j in range(n_highs):
+        k = highs[j]
+        if k < limit and (q < 0 or sign * slope[k] < sign * slope[q]):
+            q = k
+    if p < 0 or q < 0 or sign * (slope[p] - slope[q]) < -_TIE * (abs(slope[p])
+                                                                 + abs(slope[q])):
+        return 0, 0.0, 0.0
+    found, x, u = _newton(planes, n_lows, n_highs, limit, sign, slot, p, q)
+    return 1 if found else -1, x, u
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _newton(planes, n_lows, n_highs, limit, sign, slot, p, q):
+    """Newton's method from the vertex of lines p, q: (found, x₀, u₀), see :func:`_vertex`."""
+    lows, highs, intercept, slope, value = (planes.lows, planes.highs, planes.intercept,
+                                            planes.slope, planes.value)
     for _ in range(_STEPS):
         slope_gap = slope[p] - slope[q]
         if not sign * slope_gap > 0.0:
@@ -304,7 +317,7 @@ def _vertex(planes, n_lows, n_highs, limit, top, slot):
         p_next = _extreme(lows, n_lows, limit, intercept, slope, value, x, p, 1.0)
         q_next = _extreme(highs, n_highs, limit, intercept, slope, value, x, q, -1.0)
         if p_next == p and q_next == q:
-            hint[slot], hint[slot + 1] = p, q
+            planes.hint[slot], planes.hint[slot + 1] = p, q
             return True, x, value[p]
         p, q = p_next, q_next
     return False, 0.0, 0.0
@@ -384,14 +397,3 @@ def _pair_subset(planes, n_sub_lows, n_sub_highs, mode, x0, window, scale, state
                 elif mode == 1:
                     binding[0], binding[1] = p, q
     return near, state
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def half_planes(size):
-    """Empty :class:`HalfPlanes` of ``size`` slots."""
-    return HalfPlanes(np.empty(size), np.empty(size), np.empty(size), np.empty(size),
-                      np.empty(size), np.empty(size, dtype=np.int64),
-                      np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64),
-                      np.empty(4, dtype=np.int64), np.empty(size), np.empty(size),
-                      np.empty(size), np.empty(size, dtype=np.int64),
-                      np.empty(size, dtype=np.int64), np.full(6, -1, dtype=np.int64))
