@@ -81,6 +81,7 @@ from coordspace.paths.ik3d import (
 )
 from coordspace.paths.joint import ArmPath, JointPathSample
 from coordspace.paths.joint_limits import bisect
+from coordspace.paths.memo import PointMemo
 from coordspace.robots.ur_ik import UR5E, URDH, select_branch
 from coordspace.robots.urdf_kinematics import continue_poses, evaluate_poses
 
@@ -138,6 +139,7 @@ class UrdfArmPath(ArmPath):
             raise PathError(f"{getattr(arm, 'name', 'robot')}: a tool path needs 6 joints "
                             f"(or 2: x, y; or 3: x, y, z), this arm has {n}")
         self._kin = arm if n == 6 else TaskArm(arm, TASK_ROWS[n])
+        self._memo_q, self._memo_eval = PointMemo(n), PointMemo(3 * n)
         self.path = path
         self.singularity_tolerance = float(singularity_tolerance)
         self._samples = int(samples)
@@ -379,18 +381,31 @@ class UrdfArmPath(ArmPath):
         return s1, s_arr.ndim == 0
 
     def q(self, s: np.ndarray) -> np.ndarray:
-        """θ(s) [rad], shape (N, n) or (n,): :meth:`evaluate`'s θ without θ′ and θ″."""
+        """θ(s) [rad], shape (N, n) or (n,): :meth:`evaluate`'s θ without θ′ and θ″.
+
+        Each value of s is solved once; later calls look it up (:class:`PointMemo`).
+        """
         s1, scalar = self._parameters(s)
-        q = self._refine(s1)
+        q = self._memo_q.get(s1, self._refine)
         return q[0] if scalar else q
 
     def evaluate(self, s: np.ndarray) -> JointPathSample:
         """θ(s), θ'(s), θ''(s) [rad], exact; shapes (N, n) or (n,) for scalar ``s``.
 
         θ to 1e-12 m and 1e-12 rad of the path's pose, θ′ and θ″ from the path's exact
-        derivatives (see the module docstring).
+        derivatives (see the module docstring). Each value of s is solved once; later calls
+        look it up (:class:`PointMemo`).
         """
         s1, scalar = self._parameters(s)
+        n = self.arm.n_joints
+        rows = self._memo_eval.get(s1, self._solve)
+        q, dq, ddq = rows[:, :n], rows[:, n:2 * n], rows[:, 2 * n:]
+        if scalar:
+            return JointPathSample(q[0], dq[0], ddq[0])
+        return JointPathSample(q, dq, ddq)
+
+    def _solve(self, s1: np.ndarray) -> np.ndarray:
+        """Rows (θ, θ′, θ″) (N, 3n) at s1 (N,), and θ into the memo of :meth:`q`."""
         g = self._target(s1)
         first = np.concatenate((g.first, g.omega), axis=1)
         second = np.concatenate((g.second, g.omega_dot), axis=1)
@@ -409,13 +424,21 @@ class UrdfArmPath(ArmPath):
             dq = np.linalg.solve(jac, self._task(first)[:, :, None])[:, :, 0]
             rhs = self._task(second) - self._kin.tcp_jdot_qdot(q, dq)
             ddq = np.linalg.solve(jac, rhs[:, :, None])[:, :, 0]
-        if scalar:
-            return JointPathSample(q[0], dq[0], ddq[0])
-        return JointPathSample(q, dq, ddq)
+        self._memo_q.put(s1, q)
+        return np.hstack((q, dq, ddq))
 
     def points(self, s: np.ndarray) -> np.ndarray:
-        """World end points of the arm's capsules along the path [m], (N, C, 2, 3)."""
-        return self.arm.capsule_points(self.q(s))
+        """World end points of the arm's capsules along the path [m], (N, C, 2, 3).
+
+        Each distinct s of the call is computed once (grids of cells repeat their corners).
+        """
+        s1, scalar = self._parameters(s)
+        distinct, inverse = np.unique(s1, return_inverse=True)
+        if len(distinct) == len(s1):
+            out = self.arm.capsule_points(self.q(s1))
+        else:
+            out = self.arm.capsule_points(self.q(distinct))[inverse.ravel()]
+        return out[0] if scalar else out
 
     def joint_rate_bounds(self) -> np.ndarray:
         """max over s of |θ′_j(s)| [rad], per joint, (n,).
