@@ -24,7 +24,7 @@ from PIL import Image
 
 from coordspace.budget import Budget
 from coordspace.cspace import CoordinationSpace, map_coordination_space
-from coordspace.exceptions import ModelError, ResourceLimitError
+from coordspace.exceptions import ModelError, ResourceLimitError, SimulationError
 from coordspace.io import load_scenario
 from coordspace.viz import plot_workspace
 from coordspace.viz.animation import animate, frame_indices
@@ -251,7 +251,7 @@ def test_report_of_a_3d_plan_shows_the_3d_workspace_and_the_animation(planned, t
 
     # a verifier that cannot check the plan is a failed check on the page, not a crash
     def broken(*args, **kwargs):
-        raise AttributeError("'UrdfArm' object has no attribute 'end_effector'")
+        raise SimulationError("the open-loop simulation stopped at t = 0.5 s")
 
     written = {}
 
@@ -264,7 +264,7 @@ def test_report_of_a_3d_plan_shows_the_3d_workspace_and_the_animation(planned, t
     failed = report_outcome(outcome, tmp_path / "failed", scenario_text=text, gif=gif)
     assert not failed.passed
     (failure,) = failed.failures
-    assert "could not check this plan: AttributeError" in failure
+    assert "could not check this plan: SimulationError" in failure
     assert [row for row in written["verification"] if row[1] is False] == [
         row for row in failed.checks if row[1] is False]
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from coordspace.budget import DEFAULT_BUDGET, Budget
 from coordspace.defaults import EXPORT_RATE_HZ, PLANNER_RESOLUTION
-from coordspace.exceptions import ResourceLimitError
+from coordspace.exceptions import CoordspaceError, ResourceLimitError
 
 __all__ = ["ReportOutcome", "build_report", "report_outcome", "verify_outcome", "write_report"]
 
@@ -100,8 +100,9 @@ def report_outcome(outcome, out_dir: str | Path, *, scenario_text: str, verifica
 
     Verifies the plan (unless ``verification``, a :class:`~coordspace.verify.
     VerificationReport`, is given) and animates it (unless ``gif`` is given). A verifier
-    that cannot check the plan (it raises) is a failed check on the page, with its error;
-    a resource limit still raises.
+    that cannot check the plan (it raises a :class:`~coordspace.exceptions.CoordspaceError`,
+    e.g. a simulation that cannot go on) is a failed check on the page, with its error; a
+    resource limit still raises.
     """
     from coordspace.workflow.animation import animation_gif
 
@@ -119,7 +120,8 @@ def report_outcome(outcome, out_dir: str | Path, *, scenario_text: str, verifica
             verification = verify_outcome(outcome, scenario_text, budget=budget)
         except ResourceLimitError:
             raise
-        except Exception as exc:  # the report says the check failed, with why
+        except CoordspaceError as exc:  # the report says the check failed, with why (a bug
+            # in the verifier is not a verdict: it raises)
             logger.warning("report: the independent verification could not run", exc_info=True)
             checks.append(("independent verification of the export", False,
                            f"the verifier could not check this plan: "
