@@ -28,6 +28,7 @@ from coordspace.verify.tool import (
     follows_orientation,
     orientation_error,
     path_rows,
+    reference_torques,
     tool_positions,
 )
 
@@ -132,7 +133,7 @@ def check_consistency(motion: PlannedMotion, *, tolerance: float = 1e-6,
     for r, (task, robot) in enumerate(zip(motion.scenario.robots, motion.robots, strict=True)):
         arm = task.arm
         scale = np.maximum(np.abs(arm.torque_lower), np.abs(arm.torque_upper))
-        gap = np.abs(robot.tau - arm.inverse_dynamics(robot.q, robot.dq, robot.ddq))
+        gap = np.abs(robot.tau - reference_torques(arm, robot.q, robot.dq, robot.ddq))
         static = np.where(robot.dq == 0, np.asarray(arm.coulomb_friction), 0.0)
         residual = np.clip(gap - static, 0.0, None) / scale
         dynamics.append((r, task.name, residual, motion.t))

@@ -1,5 +1,8 @@
 r"""The verifier's view of a robot's tool: where it is, how it turns, which rows its path fixes.
 
+Also the reference torques of check 1 (:func:`reference_torques`): for an arm from URDF
+pinocchio's own RNEA, not the compiled kernel the planner's path torques come from.
+
 The robot interface (:class:`~coordspace.robots.protocol.Robot`) gives the capsules and the
 dynamics of either kind of arm; the tool is where the two kinds differ, and this module is
 the one place that asks which kind an arm is:
@@ -29,6 +32,7 @@ __all__ = [
     "follows_orientation",
     "orientation_error",
     "path_rows",
+    "reference_torques",
     "rotation_angle",
     "tool_jacobian",
     "tool_name",
@@ -99,3 +103,22 @@ def capsule_label(arm, c: int) -> str:
     if _planar(arm):
         return f"link {c + 1}"
     return f"capsule {c + 1} ({arm.capsules[c].frame})"
+
+
+def reference_torques(arm, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
+    """τ = M q̈ + C q̇ + g + friction [N m] by a reference implementation, shape (N, n).
+
+    A planar arm's closed form (``inverse_dynamics``); for an arm from URDF pinocchio's RNEA
+    per sample, so that check 1 compares two implementations (the planner's path torques
+    come from :mod:`coordspace.robots.urdf_dynamics`).
+    """
+    if _planar(arm):
+        return arm.inverse_dynamics(q, dq, ddq)
+    import pinocchio as pin
+
+    q, dq, ddq = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, dq, ddq))
+    data = arm.model.createData()
+    out = np.empty_like(q)
+    for k in range(len(q)):
+        out[k] = pin.rnea(arm.model, data, q[k], dq[k], ddq[k])
+    return out + arm.friction(dq)
