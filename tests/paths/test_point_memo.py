@@ -79,3 +79,19 @@ def test_urdf_arm_path_with_and_without_memo(ur5e_path):
     np.testing.assert_allclose(ur5e_path.points(repeated),
                                ur5e_path.arm.capsule_points(first.q[:50].repeat(4, axis=0)),
                                rtol=0, atol=1e-15)
+
+
+def test_repeated_pairs_of_the_coordination_space(ur5e_path):
+    """CoordinationSpace.distance computes each distinct (s1, s2) once: the same answers."""
+    from coordspace.cspace import CoordinationSpace
+    from coordspace.io.scenario_file import load_scenario
+
+    space = CoordinationSpace(load_scenario("examples/two_ur5e.yaml"))
+    rng = np.random.default_rng(4)
+    grid = np.linspace(0.0, 1.0, 9)
+    s1, s2 = rng.choice(grid, 200), rng.choice(grid, 200)
+    got = space.distance(s1, s2)
+    for k in range(0, 200, 23):
+        one = space.distance(s1[k:k + 1], s2[k:k + 1])
+        assert got.distance[k] == one.distance[0]
+        assert (got.link1[k], got.link2[k]) == (one.link1[0], one.link2[0])

@@ -38,6 +38,10 @@ by Newton to full precision and then, with no finite differences,
 ω = (dR/ds) Rᵀ the tool's angular velocity per unit s (world frame) and J̇θ′ the arm's
 acceleration bias ``tcp_jdot_qdot(θ, θ′)`` (pinocchio's classical acceleration at θ″ = 0).
 
+**Speed.** For arms from URDF the Newton iterations, θ′ and θ″ of all query points, and the
+continuation's steps, run in compiled kernels (:mod:`coordspace.robots.urdf_kinematics`);
+each value of s is solved once and looked up after (:class:`~coordspace.paths.memo.PointMemo`).
+
 **Errors**, each naming the robot and s: :class:`~coordspace.robots.ur_ik.PoseUnreachableError`
 (an :class:`~coordspace.exceptions.UnreachableError`): Newton finds no configuration for a
 pose; :class:`BranchLostError` (a :class:`~coordspace.exceptions.PathError`): the

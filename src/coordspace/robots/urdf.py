@@ -2,12 +2,11 @@
 
 A :class:`UrdfArm` wraps a pinocchio model built from a URDF file: one serial chain of
 revolute joints (``continuous`` counts as revolute; prismatic, floating, planar and mimic
-joints are refused). The mass matrix (CRBA) and forward dynamics (ABA) come from pinocchio.
-Forward kinematics, the TCP Jacobian, J̇q̇ and the inverse dynamics (RNEA: torques, gravity,
-Coriolis, path coefficients) read the chain and its inertias from the pinocchio model once
-and evaluate them over all configurations at once in compiled kernels
-(:mod:`coordspace.robots.urdf_kinematics`, :mod:`coordspace.robots.urdf_dynamics`), tested
-against pinocchio to 1e-12.
+joints are refused). The mass matrix (CRBA), inverse (RNEA) and forward (ABA) dynamics come
+from pinocchio. Forward kinematics, the TCP Jacobian and J̇q̇ (from the chain read off the
+pinocchio model once: :mod:`coordspace.robots.urdf_kinematics`) and the path torque
+coefficients (:mod:`coordspace.robots.urdf_rnea`) are evaluated over all configurations at
+once in compiled kernels, tested against pinocchio.
 
 Frames. Pinocchio works in the robot's base frame (the URDF root link); the arm's ``base`` is
 the 4×4 pose of that frame in the WORLD frame, from ``xyz`` [m] and ``rpy`` [rad]
@@ -35,7 +34,6 @@ import numpy as np
 import pinocchio as pin
 
 from coordspace.exceptions import ModelError
-from coordspace.robots import urdf_dynamics as dyn
 from coordspace.robots import urdf_kinematics as kin
 from coordspace.robots.capsules import Capsule
 from coordspace.robots.dynamics import friction_torque
@@ -47,6 +45,7 @@ from coordspace.robots.urdf_file import (
     rpy_matrix,
 )
 from coordspace.robots.urdf_kinematics import frame_point
+from coordspace.robots.urdf_rnea import chain_arrays, path_coefficients
 
 __all__ = ["TcpPose", "UrdfArm", "rpy_matrix"]
 
@@ -181,12 +180,15 @@ class UrdfArm:
                              "must be ≥ 0 [m/s^2] (it acts along -z of the world)")
         set_(self, "gravity", g)
         model.gravity = pin.Motion(np.r_[self.base[:3, :3].T @ [0.0, 0.0, -g], 0.0, 0.0, 0.0],)
+        model0 = model.copy()
+        model0.gravity = pin.Motion.Zero()
         set_(self, "model", model)
+        set_(self, "_model0", model0)
         set_(self, "_data", model.createData())
+        set_(self, "_data0", model0.createData())
         set_(self, "_chain", kin.chain_from_model(model, self.base))
         set_(self, "_tcp_point", frame_point(model, self._tcp_id))
-        set_(self, "_inertias", dyn.inertias_from_model(model))
-        set_(self, "_gravity_world", _readonly([0.0, 0.0, -g]))
+        set_(self, "_rnea_chain", chain_arrays(model))
         self._set_limits([urdf_joints[jn] for jn in names], torque_limits, joint_limits,
                          joint_velocity_limits, joint_acceleration_limits, no_load_speeds)
         set_(self, "viscous_friction", as_per_joint(
@@ -408,7 +410,7 @@ class UrdfArm:
         return friction_torque(self.viscous_friction, self.coulomb_friction, dq)
 
     def inverse_dynamics(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
-        """Joint torques τ = M q̈ + C q̇ + g + friction (RNEA, as pinocchio's) [N m].
+        """Joint torques τ = M q̈ + C q̇ + g + friction (pinocchio RNEA) [N m].
 
         Args:
             q: Joint angles [rad], shape (N, n) or (n,).
@@ -419,8 +421,9 @@ class UrdfArm:
             Torques [N m], same shape.
         """
         (q2, dq2, ddq2), single = self._pairs((q, "q"), (dq, "dq"), (ddq, "ddq"))
-        out = dyn.inverse_dynamics(self._chain, self._inertias, self._gravity_world, q2, dq2,
-                                   ddq2)
+        out = np.empty_like(q2)
+        for i in range(len(q2)):
+            out[i] = pin.rnea(self.model, self._data, q2[i], dq2[i], ddq2[i])
         out += self.friction(dq2)
         return out[0] if single else out
 
@@ -436,16 +439,18 @@ class UrdfArm:
     def coriolis(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Coriolis and centrifugal torques C(q, q̇) q̇ [N m], shape of ``q``."""
         (q2, dq2), single = self._pairs((q, "q"), (dq, "dq"))
-        out = dyn.inverse_dynamics(self._chain, self._inertias, np.zeros(3), q2, dq2,
-                                   np.zeros_like(q2))
+        zero = np.zeros(self.n_joints)
+        out = np.empty_like(q2)
+        for i in range(len(q2)):
+            out[i] = pin.rnea(self._model0, self._data0, q2[i], dq2[i], zero)
         return out[0] if single else out
 
     def gravity_torque(self, q: np.ndarray) -> np.ndarray:
         """Gravity torques g(q) [N m], shape of ``q``."""
         q2, single = self._configs(q)
-        zero = np.zeros_like(q2)
-        out = dyn.inverse_dynamics(self._chain, self._inertias, self._gravity_world, q2, zero,
-                                   zero)
+        out = np.empty_like(q2)
+        for i, qi in enumerate(q2):
+            out[i] = pin.computeGeneralizedGravity(self.model, self._data, qi)
         return out[0] if single else out
 
     def coefficients(self, q: np.ndarray, dq_ds: np.ndarray, ddq_ds: np.ndarray
@@ -454,7 +459,8 @@ class UrdfArm:
 
         Along a path q(s), :math:`\tau = a\,\ddot s + b\,\dot s^2 + c` (without friction), as
         :func:`coordspace.robots.dynamics.coefficients`:
-        a = M(q) q', b = M(q) q'' + C(q, q') q', c = g(q) (RNEA, as pinocchio's).
+        a = M(q) q', b = M(q) q'' + C(q, q') q', c = g(q): pinocchio's RNEA, compiled for all
+        points at once (:func:`~coordspace.robots.urdf_rnea.path_coefficients`).
 
         Args:
             q: Joint angles [rad], shape (N, n) or (n,).
@@ -465,7 +471,7 @@ class UrdfArm:
             a, b, c [N m s², N m s², N m], each of the shape of ``q``.
         """
         (q2, d1, d2), single = self._pairs((q, "q"), (dq_ds, "dq_ds"), (ddq_ds, "ddq_ds"))
-        a, b, c = dyn.coefficients(self._chain, self._inertias, self._gravity_world, q2, d1, d2)
+        a, b, c = path_coefficients(self._rnea_chain, q2, d1, d2)
         if single:
             return a[0], b[0], c[0]
         return a, b, c

@@ -9,6 +9,10 @@ kernel compiled against an older version of a helper.
 Arguments shared by the kernels: the chain ``rots`` (n, 3, 3), ``trans`` (n, 3), ``axes``
 (n, 3), ``base_r`` (3, 3), ``base_p`` (3,); a frame fixed to joint ``joint`` at ``(fr, fp)``;
 ``rows`` the task rows of the 6-D pose error (all six, or x, y (, z) for short arms).
+
+The small helpers called once or more per configuration are inlined by numba
+(``inline="always"``: no array reference counting per call); the larger ones are not, which
+keeps the first compilation short.
 """
 
 from __future__ import annotations
@@ -29,29 +33,27 @@ def _frames(q, rots, trans, axes, base_r, base_p, rot, org, zw):  # pragma: no c
         zw[0, a] = 0.0
         for b in range(3):
             rot[0, a, b] = base_r[a, b]
-    m = np.empty((3, 3))
-    r = np.empty((3, 3))
     for k in range(n):
         x, y, z = axes[k, 0], axes[k, 1], axes[k, 2]
         c, s = np.cos(q[k]), np.sin(q[k])
         v = 1.0 - c
-        r[0, 0], r[0, 1], r[0, 2] = c + x * x * v, x * y * v - z * s, x * z * v + y * s
-        r[1, 0], r[1, 1], r[1, 2] = x * y * v + z * s, c + y * y * v, y * z * v - x * s
-        r[2, 0], r[2, 1], r[2, 2] = x * z * v - y * s, y * z * v + x * s, c + z * z * v
+        # Rot(a_k, q_k), Rodrigues' formula
+        r00, r01, r02 = c + x * x * v, x * y * v - z * s, x * z * v + y * s
+        r10, r11, r12 = x * y * v + z * s, c + y * y * v, y * z * v - x * s
+        r20, r21, r22 = x * z * v - y * s, y * z * v + x * s, c + z * z * v
         for a in range(3):
-            acc = org[k, a]
-            for b in range(3):
-                acc += rot[k, a, b] * trans[k, b]
-                m[a, b] = (rot[k, a, 0] * rots[k, 0, b] + rot[k, a, 1] * rots[k, 1, b]
-                           + rot[k, a, 2] * rots[k, 2, b])
-            org[k + 1, a] = acc
-        for a in range(3):
-            zw[k + 1, a] = m[a, 0] * x + m[a, 1] * y + m[a, 2] * z
-            for b in range(3):
-                rot[k + 1, a, b] = m[a, 0] * r[0, b] + m[a, 1] * r[1, b] + m[a, 2] * r[2, b]
+            p0, p1, p2 = rot[k, a, 0], rot[k, a, 1], rot[k, a, 2]
+            org[k + 1, a] = org[k, a] + p0 * trans[k, 0] + p1 * trans[k, 1] + p2 * trans[k, 2]
+            m0 = p0 * rots[k, 0, 0] + p1 * rots[k, 1, 0] + p2 * rots[k, 2, 0]  # row a of
+            m1 = p0 * rots[k, 0, 1] + p1 * rots[k, 1, 1] + p2 * rots[k, 2, 1]  # R_{k-1} P_k
+            m2 = p0 * rots[k, 0, 2] + p1 * rots[k, 1, 2] + p2 * rots[k, 2, 2]
+            zw[k + 1, a] = m0 * x + m1 * y + m2 * z
+            rot[k + 1, a, 0] = m0 * r00 + m1 * r10 + m2 * r20
+            rot[k + 1, a, 1] = m0 * r01 + m1 * r11 + m2 * r21
+            rot[k + 1, a, 2] = m0 * r02 + m1 * r12 + m2 * r22
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _point(rot, org, joint, fr, fp, pos, out_rot):  # pragma: no cover
     """World pose (pos, out_rot) of a frame (fr, fp) fixed to joint ``joint``'s frame."""
     for a in range(3):
@@ -63,7 +65,7 @@ def _point(rot, org, joint, fr, fp, pos, out_rot):  # pragma: no cover
         pos[a] = acc
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _jacobian(org, zw, joint, pos, jac):  # pragma: no cover
     """World-aligned Jacobian (6, n) of the point ``pos`` fixed to joint ``joint``'s frame."""
     for k in range(jac.shape[1]):
@@ -81,7 +83,7 @@ def _jacobian(org, zw, joint, pos, jac):  # pragma: no cover
         jac[3, k], jac[4, k], jac[5, k] = z0, z1, z2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _cross(u0, u1, u2, v0, v1, v2):  # pragma: no cover
     return u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
 
@@ -141,13 +143,6 @@ def bias_kernel(q, dq, rots, trans, axes, base_r, base_p, joint, fr, fp, out):  
 
 
 @njit(cache=True)
-def frames_kernel(q, rots, trans, axes, base_r, base_p, rot, org, zw):  # pragma: no cover
-    """World frames (N, n+1, 3, 3), origins (N, n+1, 3) and joint axes (N, n+1, 3)."""
-    for i in range(q.shape[0]):
-        _frames(q[i], rots, trans, axes, base_r, base_p, rot[i], org[i], zw[i])
-
-
-@njit(cache=True)
 def capsule_kernel(q, rots, trans, axes, base_r, base_p, cap_joint, cap_ends,
                    out):  # pragma: no cover
     """World end points (N, C, 2, 3) of segments (C, 2, 3) fixed to joints ``cap_joint``."""
@@ -165,7 +160,7 @@ def capsule_kernel(q, rots, trans, axes, base_r, base_p, cap_joint, cap_ends,
 
 
 # ---------------------------------------------------------------------------- Newton on poses
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _rotvec(m, out):  # pragma: no cover
     """Rotation vector (3,) of a rotation matrix m (3, 3), angle in [0, π]."""
     v0 = 0.5 * (m[2, 1] - m[1, 2])
@@ -190,7 +185,7 @@ def _rotvec(m, out):  # pragma: no cover
         out[0], out[1], out[2] = c0 * f, c1 * f, c2 * f
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _pose_error(rot, org, joint, fr, fp, tpos, trot, pos, prot, m, e6):  # pragma: no cover
     """e6 = (tpos − p; rotvec(trot Rᵀ)) of the frame at the current frames (rot, org)."""
     _point(rot, org, joint, fr, fp, pos, prot)
@@ -201,7 +196,7 @@ def _pose_error(rot, org, joint, fr, fp, tpos, trot, pos, prot, m, e6):  # pragm
     _rotvec(m, e6[3:])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _converged(e6, rows, tol_p, tol_r):  # pragma: no cover
     """Both norms (task rows < 3, task rows ≥ 3) within tolerance, and all finite."""
     sp = sr = 0.0
@@ -213,7 +208,7 @@ def _converged(e6, rows, tol_p, tol_r):  # pragma: no cover
     return np.sqrt(sp) <= tol_p and np.sqrt(sr) <= tol_r
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _finite(e6, rows):  # pragma: no cover
     for r in rows:
         if not np.isfinite(e6[r]):
@@ -261,7 +256,7 @@ def _lu_solve(a, piv, b):  # pragma: no cover
         b[r] /= a[r, r]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _task_lu(jac, rows, a, piv):  # pragma: no cover
     for r in range(rows.shape[0]):
         for c in range(a.shape[1]):
@@ -301,7 +296,7 @@ def _work(n, m):  # pragma: no cover
             np.empty((m, m)), np.empty(m, dtype=np.int64), np.empty(m))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _solve_rows(a, piv, v6, rows, out):  # pragma: no cover
     for r in range(rows.shape[0]):
         out[r] = v6[rows[r]]
