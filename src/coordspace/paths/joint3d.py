@@ -132,6 +132,10 @@ class UrdfArmPath(ArmPath):
         JacobianSingularityError: σ_min(J) falls below the tolerance (names s and σ_min).
         JointLimitError: ``check_limits`` and a joint leaves its limits (names the s interval).
         PathError: A malformed start, or branch flags for an arm not of the UR form.
+
+    A path keeps the points it has solved (:class:`~coordspace.paths.memo.PointMemo`): do not
+    query one path from several threads at once (processes are fine: a pickled path carries
+    no memo).
     """
 
     def __init__(self, arm, path, start: object,
