@@ -28,7 +28,7 @@ from coordspace.timing.reachability_planes import (
     project_fast,
 )
 
-SIZE = 64
+SIZE = 128
 
 
 def _fill(planes, alpha, beta, gamma, magnitude=None):
@@ -81,7 +81,7 @@ def test_random_stages_bit_for_bit(kind):
     fast, brute = half_planes(SIZE), half_planes(SIZE)
     certified = 0
     for trial in range(400):
-        alpha, beta, gamma = _stage(rng, int(rng.integers(2, 30)), kind)
+        alpha, beta, gamma = _stage(rng, int(rng.integers(2, 100)), kind)
         n = _fill(fast, alpha, beta, gamma)
         _fill(brute, alpha, beta, gamma)
         n_own = int(rng.integers(1, n + 1))
@@ -119,7 +119,7 @@ def _sequence_rows(rng, n_knots, n_rows):
 def test_backward_pass_stages_bit_for_bit(interpolation):
     """Stage by stage as the backward pass builds them, the next set from the pairing."""
     rng = np.random.default_rng(7)
-    n_knots, n_rows = 400, 12
+    n_knots, n_rows = 400, 12 if interpolation else 24  # 600-700 pairs a stage
     rows = _sequence_rows(rng, n_knots, n_rows)
     sigma = np.linspace(0.0, 1.0, n_knots)
     fast, brute = half_planes(4 * n_rows + 4), half_planes(4 * n_rows + 4)
@@ -155,7 +155,7 @@ def test_against_linprog(kind):
     planes = half_planes(SIZE)
     solved = 0
     for _ in range(60):
-        alpha, beta, gamma = _stage(rng, int(rng.integers(8, 30)), kind)
+        alpha, beta, gamma = _stage(rng, int(rng.integers(40, 100)), kind)
         n = _fill(planes, alpha, beta, gamma)
         n_own = n - int(rng.integers(0, 6))
         lo, hi, _, _, hi_own, empty = project_fast(planes, n, n_own)

@@ -21,7 +21,6 @@ from coordspace.timing.reachability_planes import (
     NEXT_UPPER,
     X_MAX,
     X_NONNEGATIVE,
-    HalfPlanes,
     project,
     project_fast,
 )
@@ -34,6 +33,7 @@ __all__ = [
     "START_HIGH",
     "START_LOW",
     "UNBOUNDED",
+    "HalfPlanes",
     "KnotRows",
     "Passes",
     "RowCoefficients",
@@ -84,6 +84,43 @@ class KnotRows(NamedTuple):
     #: Per row, shape (K,): the same from |B|; for the end knot's rows, where u's coefficient
     #: is A + 2Δ B, the threshold is accel_zero + 2Δ speed_zero.
     speed_zero: np.ndarray
+
+
+class HalfPlanes(NamedTuple):
+    """The half-planes α u + β x ≤ γ of one stage (M slots each), and the projection's scratch."""
+
+    #: α: coefficient of u, shape (M,).
+    alpha: np.ndarray
+    #: β: coefficient of x, shape (M,).
+    beta: np.ndarray
+    #: γ: right-hand side, shape (M,).
+    gamma: np.ndarray
+    #: Magnitude of the terms of γ (|bound| + |C|), for the feasibility tolerance, shape (M,).
+    magnitude: np.ndarray
+    #: |α| at or below this: the half-plane bounds x alone, shape (M,).
+    zero: np.ndarray
+    #: What each half-plane is (4 k + 2 next + upper for row k, or a ``X_…`` / ``NEXT_…``
+    #: tag), int64, shape (M,).
+    tag: np.ndarray
+    #: Scratch: indices of the half-planes that bound u from below, int64, shape (M,).
+    lows: np.ndarray
+    #: Scratch: indices of those that bound u from above, int64, shape (M,).
+    highs: np.ndarray
+    #: The half-planes that make the lower end of x ([0:2]) and the upper end ([2:4]), or that
+    #: conflict when the set is empty; −1: none. int64, shape (4,).
+    binding: np.ndarray
+    #: Scratch of :func:`project_fast`: γ / α (u on the half-plane's line at x = 0), −β / α
+    #: (its slope du/dx) and line values or certificate margins, shape (M,) each; subsets of
+    #: ``lows`` and ``highs``, int64, shape (M,) each.
+    intercept: np.ndarray
+    slope: np.ndarray
+    value: np.ndarray
+    sub_lows: np.ndarray
+    sub_highs: np.ndarray
+    #: :func:`project_fast`'s pairs (low, high) of the last stage's vertices of the pairs'
+    #: upper end, lower end and upper end of the own half-planes (the next stage's first
+    #: guesses); −1: none. int64, shape (6,).
+    hint: np.ndarray
 
 
 class StageRows(NamedTuple):

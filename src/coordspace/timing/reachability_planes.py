@@ -1,16 +1,14 @@
 r"""One stage's LP of the reachability method in closed form, as numba kernels.
 
 A stage's constraints are half-planes α u + β x ≤ γ in (u, x) = (σ̈, σ̇² [1/s²]), collected in
-a :class:`HalfPlanes` by :mod:`~coordspace.timing.reachability_kernels` (which runs the passes).
+a :class:`~coordspace.timing.reachability_kernels.HalfPlanes` by the passes of that module.
 :func:`project` projects them onto x by eliminating u (Fourier–Motzkin: every lower bound of u
 paired with every upper bound, O(M²)); :func:`project_fast` returns the same numbers bit for
-bit in O(M) where it can certify them, else calls :func:`project`. See
+bit in O(M) where it can certify them, else pairs them all. See
 :mod:`~coordspace.timing.reachability` for the method.
 """
 
 from __future__ import annotations
-
-from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -22,7 +20,6 @@ __all__ = [
     "X_MAX",
     "X_NONNEGATIVE",
     "ZERO_INERTIA",
-    "HalfPlanes",
     "project",
     "project_fast",
 ]
@@ -38,43 +35,6 @@ _PARALLEL = 1e-13
 #: Tags of the half-planes that are not constraint rows (rows are 4 k + 2 next + upper):
 #: x ≥ 0, x ≤ x_max, x_{i+1} ≥ lo_{i+1}, x_{i+1} ≤ hi_{i+1}.
 X_NONNEGATIVE, X_MAX, NEXT_LOWER, NEXT_UPPER = -1, -2, -3, -4
-
-
-class HalfPlanes(NamedTuple):
-    """The half-planes α u + β x ≤ γ of one stage (M slots each), and the projection's scratch."""
-
-    #: α: coefficient of u, shape (M,).
-    alpha: np.ndarray
-    #: β: coefficient of x, shape (M,).
-    beta: np.ndarray
-    #: γ: right-hand side, shape (M,).
-    gamma: np.ndarray
-    #: Magnitude of the terms of γ (|bound| + |C|), for the feasibility tolerance, shape (M,).
-    magnitude: np.ndarray
-    #: |α| at or below this: the half-plane bounds x alone, shape (M,).
-    zero: np.ndarray
-    #: What each half-plane is (4 k + 2 next + upper for row k, or a ``X_…`` / ``NEXT_…``
-    #: tag), int64, shape (M,).
-    tag: np.ndarray
-    #: Scratch: indices of the half-planes that bound u from below, int64, shape (M,).
-    lows: np.ndarray
-    #: Scratch: indices of those that bound u from above, int64, shape (M,).
-    highs: np.ndarray
-    #: The half-planes that make the lower end of x ([0:2]) and the upper end ([2:4]), or that
-    #: conflict when the set is empty; −1: none. int64, shape (4,).
-    binding: np.ndarray
-    #: Scratch of :func:`project_fast`: γ / α (u on the half-plane's line at x = 0), −β / α
-    #: (its slope du/dx) and line values or certificate margins, shape (M,) each; subsets of
-    #: ``lows`` and ``highs``, int64, shape (M,) each.
-    intercept: np.ndarray
-    slope: np.ndarray
-    value: np.ndarray
-    sub_lows: np.ndarray
-    sub_highs: np.ndarray
-    #: :func:`project_fast`'s pairs (low, high) of the last stage's vertices of the pairs'
-    #: upper end, lower end and upper end of the own half-planes (the next stage's first
-    #: guesses); −1: none. int64, shape (6,).
-    hint: np.ndarray
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -139,11 +99,17 @@ def project(planes, n, n_own):
     ([0:2]) and hi ([2:4]), or, when empty, that conflict. p bounds u from below, q from
     above.
     """
-    alpha, beta, gamma, magnitude = planes.alpha, planes.beta, planes.gamma, planes.magnitude
-    lows, highs, binding = planes.lows, planes.highs, planes.binding
     lo, hi, hi_own, n_lows, n_highs, empty = _classify(planes, n, n_own)
     if empty:
         return lo, hi, 0.0, 0.0, hi_own, True
+    return _pairs(planes, n_lows, n_highs, n_own, lo, hi, hi_own)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _pairs(planes, n_lows, n_highs, n_own, lo, hi, hi_own):
+    """:func:`project` after :func:`_classify`: every pair (lows × highs) bounds x."""
+    alpha, beta, gamma, magnitude = planes.alpha, planes.beta, planes.gamma, planes.magnitude
+    lows, highs, binding = planes.lows, planes.highs, planes.binding
     for j_low in range(n_lows):
         p = lows[j_low]
         alpha_p, beta_p, gamma_p = alpha[p], beta[p], gamma[p]
@@ -191,8 +157,9 @@ def _finish(planes, lo, hi, hi_own):
     return lo, hi, slack_lo, slack_hi, hi_own, False
 
 
-# project_fast: with at most this many pairs (lows × highs) the pairing itself is as fast
-_FEW_PAIRS = 64
+# project_fast: with at most this many pairs (lows × highs) the pairing itself is faster (its
+# three Newton passes cost about 1.5 µs a stage, a pair about 4.5 ns; two UR5e: 625 pairs)
+_FEW_PAIRS = 320
 # the certificate's window about a vertex, relative to its |x|; the allowance for round-off,
 # relative to the terms; Newton steps to a vertex; a line within _TIE (relative to its terms)
 # of the extreme value stays the extreme one
@@ -215,9 +182,9 @@ def project_fast(planes, n, n_own):
     (window + round-off) cannot make, nor change, the pairing's result, so only the pairs of
     the others are formed, in :func:`project`'s order and arithmetic. Where a step of this
     cannot be certified (no vertex, a pair's bound within the window's edge, a parallel
-    pair that empties the set, ...), :func:`project` runs instead.
+    pair that empties the set, ...), the full pairing runs instead.
     """
-    alpha, beta, gamma = planes.alpha, planes.beta, planes.gamma
+    alpha, beta, gamma, binding = planes.alpha, planes.beta, planes.gamma, planes.binding
     lows, highs, intercept, slope = planes.lows, planes.highs, planes.intercept, planes.slope
     lo, hi, hi_own, n_lows, n_highs, empty = _classify(planes, n, n_own)
     if empty:
@@ -225,17 +192,19 @@ def project_fast(planes, n, n_own):
     if n_lows * n_highs > _FEW_PAIRS:
         for j in range(n_lows + n_highs):
             k = lows[j] if j < n_lows else highs[j - n_lows]
-            intercept[k] = gamma[k] / alpha[k]
-            slope[k] = -beta[k] / alpha[k]
-        ok, hi = _bound(planes, n_lows, n_highs, n, 0, hi)
+            inverse = 1.0 / alpha[k]
+            intercept[k], slope[k] = gamma[k] * inverse, -beta[k] * inverse
+        x_alone = binding[2], binding[3]
+        ok, hi_fast = _bound(planes, n_lows, n_highs, n, 0, hi)
         if ok:
-            ok, lo = _bound(planes, n_lows, n_highs, n, 1, lo)
+            ok, lo_fast = _bound(planes, n_lows, n_highs, n, 1, lo)
         if ok:
-            ok, hi_own = _bound(planes, n_lows, n_highs, n_own, 2, hi_own)
+            ok, own_fast = _bound(planes, n_lows, n_highs, n_own, 2, hi_own)
         if ok:
-            return _finish(planes, lo, hi, hi_own)
+            return _finish(planes, lo_fast, hi_fast, own_fast)
         planes.hint[:] = -1
-    return project(planes, n, n_own)
+        binding[2], binding[3] = x_alone
+    return _pairs(planes, n_lows, n_highs, n_own, lo, hi, hi_own)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -245,49 +214,29 @@ def _bound(planes, n_lows, n_highs, limit, mode, state):
     ``state`` is the end that the half-planes bounding x alone make.
     """
     top = mode != 1
-    found, x0, u0 = _vertex(planes, n_lows, n_highs, limit, top, 2 * mode)
+    found, x0, window, scale, n_sub_lows, n_sub_highs = _vertex(planes, n_lows, n_highs,
+                                                                limit, top, 2 * mode, state)
     if found != 1:  # no pair bounds hi_own (its parallel pairs are hi's)
         return found == 0 and mode == 2, state
-    n_sub_lows, n_sub_highs, window, scale = _subset(planes, n_lows, n_highs, limit, top, x0,
-                                                     u0, state)
     return _pair_subset(planes, n_sub_lows, n_sub_highs, mode, x0, window, scale, state)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _extreme(indices, count, limit, intercept, slope, value, x, current, sign):
-    """The line of ``indices[:count]`` (below ``limit``) with the largest (sign 1) u at x.
+def _vertex(planes, n_lows, n_highs, limit, top, slot, state):
+    """(found, x₀, window, scale, counts of ``sub_lows``, ``sub_highs``) of an end of x.
 
-    Or the smallest (sign −1); ``current`` on a near tie. Their u at x go to ``value``.
-    """
-    best, best_u = -1, -np.inf
-    for j in range(count):
-        k = indices[j]
-        if k < limit:
-            u = intercept[k] + slope[k] * x
-            value[k] = u
-            if sign * u > best_u:
-                best, best_u = k, sign * u
-    if sign * value[current] >= best_u - _TIE * (abs(intercept[current])
-                                                 + abs(slope[current] * x)):
-        best = current
-    return best
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _vertex(planes, n_lows, n_highs, limit, top, slot):
-    """(found, x₀, u₀) of the upper (``top``) or lower end of x; found 1: the vertex.
-
-    found 0: no pair bounds that end (no pair's lines close in beyond round-off), −1: not
-    found. The lines' u at x₀ go to ``planes.value``, its pair to ``planes.hint[slot:]``.
+    The upper end (``top``) or the lower; found 1: its vertex x₀, 0: no pair bounds that end
+    (no pair's lines close in beyond round-off), −1: not found. See :func:`_newton`.
     """
     alpha, zero, lows, highs = planes.alpha, planes.zero, planes.lows, planes.highs
     slope, hint = planes.slope, planes.hint
     sign = 1.0 if top else -1.0
     p, q = hint[slot], hint[slot + 1]
     if 0 <= p < limit and 0 <= q < limit and alpha[p] < -zero[p] and alpha[q] > zero[q]:
-        found, x, u = _newton(planes, n_lows, n_highs, limit, sign, slot, p, q)
+        found, x, window, scale, n_sub_lows, n_sub_highs = _newton(
+            planes, n_lows, n_highs, limit, sign, slot, p, q, state)
         if found:
-            return 1, x, u
+            return 1, x, window, scale, n_sub_lows, n_sub_highs
     p = q = -1  # from the lines that bound u as x → ±∞
     for j in range(n_lows):
         k = lows[j]
@@ -299,61 +248,86 @@ def _vertex(planes, n_lows, n_highs, limit, top, slot):
             q = k
     if p < 0 or q < 0 or sign * (slope[p] - slope[q]) < -_TIE * (abs(slope[p])
                                                                  + abs(slope[q])):
-        return 0, 0.0, 0.0
-    found, x, u = _newton(planes, n_lows, n_highs, limit, sign, slot, p, q)
-    return 1 if found else -1, x, u
+        return 0, 0.0, 0.0, 0.0, 0, 0
+    found, x, window, scale, n_sub_lows, n_sub_highs = _newton(
+        planes, n_lows, n_highs, limit, sign, slot, p, q, state)
+    return 1 if found else -1, x, window, scale, n_sub_lows, n_sub_highs
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _newton(planes, n_lows, n_highs, limit, sign, slot, p, q):
-    """Newton's method from the vertex of lines p, q: (found, x₀, u₀), see :func:`_vertex`."""
-    lows, highs, intercept, slope, value = (planes.lows, planes.highs, planes.intercept,
-                                            planes.slope, planes.value)
+def _newton(planes, n_lows, n_highs, limit, sign, slot, p, q, state):
+    """Newton's method from the vertex of lines p, q; at the vertex, its subsets.
+
+    Returns (found, x₀, window, scale, n_sub_lows, n_sub_highs): the half-planes whose
+    margin (gap at x₀ less window and round-off) is at most −(the least margin) go to
+    ``sub_lows`` and ``sub_highs`` (a pair of the others bounds x beyond the window).
+    """
+    lows, highs, intercept, slope = planes.lows, planes.highs, planes.intercept, planes.slope
     for _ in range(_STEPS):
         slope_gap = slope[p] - slope[q]
         if not sign * slope_gap > 0.0:
-            return False, 0.0, 0.0
+            break
         x = (intercept[q] - intercept[p]) / slope_gap
-        p_next = _extreme(lows, n_lows, limit, intercept, slope, value, x, p, 1.0)
-        q_next = _extreme(highs, n_highs, limit, intercept, slope, value, x, q, -1.0)
+        u = intercept[p] + slope[p] * x
+        window = _WINDOW * abs(x)
+        scale = abs(x) + 2.0 * window
+        if sign * (state - x) <= window:
+            scale = max(scale, abs(state))
+        cut = max(0.0, -_margin(planes, p, x, u, 1.0, window, scale),
+                  -_margin(planes, q, x, u, -1.0, window, scale))
+        p_next, n_sub_lows, least_low = _scan(planes, lows, n_lows, limit, x, u, p, 1.0, window,
+                                              scale, cut, planes.sub_lows)
+        q_next, n_sub_highs, least_high = _scan(planes, highs, n_highs, limit, x, u, q, -1.0,
+                                                window, scale, cut, planes.sub_highs)
         if p_next == p and q_next == q:
             planes.hint[slot], planes.hint[slot + 1] = p, q
-            return True, x, value[p]
+            if -min(least_low, least_high) > cut:  # a deeper line: select again
+                cut = -min(least_low, least_high)
+                n_sub_lows = _scan(planes, lows, n_lows, limit, x, u, p, 1.0, window, scale,
+                                   cut, planes.sub_lows)[1]
+                n_sub_highs = _scan(planes, highs, n_highs, limit, x, u, q, -1.0, window,
+                                    scale, cut, planes.sub_highs)[1]
+            return True, x, window, scale, n_sub_lows, n_sub_highs
         p, q = p_next, q_next
-    return False, 0.0, 0.0
+    return False, 0.0, 0.0, 0.0, 0, 0
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _subset(planes, n_lows, n_highs, limit, top, x0, u0, state):
-    """The half-planes that may make the end at the vertex (x₀, u₀), into the sub_ lists.
+def _margin(planes, k, x, u, sign, window, scale):
+    """Line k's gap to (x, u) (sign 1: a lower bound of u, −1: upper) less its allowance."""
+    intercept, slope = planes.intercept[k], planes.slope[k]
+    return (sign * (u - intercept - slope * x) - 2.0 * window * abs(slope)
+            - _ROUNDING * (abs(intercept) + scale * abs(slope) + abs(u)))
 
-    Returns (the counts of ``sub_lows`` and ``sub_highs``, the window, the scale of x).
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _scan(planes, indices, count, limit, x, u, current, sign, window, scale, cut, sub):
+    """One pass over the lines ``indices[:count]`` below ``limit`` at (x, u).
+
+    Returns (the line with the largest u at x (sign 1) or the smallest (−1), ``current`` on
+    a near tie; how many lines have a margin at most ``cut``, in ``sub``; the least margin).
+    The margins go to ``planes.value``.
     """
-    lows, highs, intercept, slope, value = (planes.lows, planes.highs, planes.intercept,
-                                            planes.slope, planes.value)
-    window = _WINDOW * abs(x0)
-    scale = abs(x0) + 2.0 * window
-    if (state <= x0 + window) if top else (state >= x0 - window):
-        scale = max(scale, abs(state))
-    cut = 0.0
-    for j in range(n_lows + n_highs):
-        k = lows[j] if j < n_lows else highs[j - n_lows]
-        if k < limit:
-            gap = u0 - value[k] if j < n_lows else value[k] - u0
-            value[k] = gap - 2.0 * window * abs(slope[k]) - _ROUNDING * (
-                abs(intercept[k]) + scale * abs(slope[k]) + abs(u0))
-            cut = min(cut, value[k])
-    n_sub_lows = n_sub_highs = 0
-    for j in range(n_lows + n_highs):
-        k = lows[j] if j < n_lows else highs[j - n_lows]
-        if k < limit and value[k] <= -cut:
-            if j < n_lows:
-                planes.sub_lows[n_sub_lows] = k
-                n_sub_lows += 1
-            else:
-                planes.sub_highs[n_sub_highs] = k
-                n_sub_highs += 1
-    return n_sub_lows, n_sub_highs, window, scale
+    intercept, slope, value = planes.intercept, planes.slope, planes.value
+    best, best_u, n_sub, least = -1, -np.inf, 0, np.inf
+    for j in range(count):
+        k = indices[j]
+        if k >= limit:  # ascending: the own half-planes come first
+            break
+        u_k = intercept[k] + slope[k] * x
+        if sign * u_k > best_u:
+            best, best_u = k, sign * u_k
+        margin = (sign * (u - u_k) - 2.0 * window * abs(slope[k])
+                  - _ROUNDING * (abs(intercept[k]) + scale * abs(slope[k]) + abs(u)))
+        value[k] = margin
+        least = min(least, margin)
+        if margin <= cut:
+            sub[n_sub] = k
+            n_sub += 1
+    u_current = intercept[current] + slope[current] * x
+    if sign * u_current >= best_u - _TIE * (abs(intercept[current]) + abs(slope[current] * x)):
+        best = current
+    return best, n_sub, least
 
 
 @njit(cache=True, inline="always", error_model="numpy")
