@@ -18,7 +18,10 @@ the plan is the one of the example (makespan 1.085047 s, robot 1 starting 0.3299
 A first, untimed command run loads (or, on a cold numba cache, compiles) the kernels. The
 machine may be shared: the load average is printed, and the user time is the steadier figure.
 
-Run: python benchmarks/bench_plan3d.py [--repeats 3] [--configs 20000]
+Run: python benchmarks/bench_plan3d.py [--repeats 3] [--configs 20000] (~1.5 minutes with
+warm numba caches). On the shared two-core machine of December 2026: the command 8.0–9.2 s
+wall, 7.6 s user (before the compiled kernels of issue 14: 46 s wall, 39 s user); the
+library's plan 3.0 s (was 30–35 s), load_scenario 0.4–0.7 s (was 3–3.7 s).
 """
 
 from __future__ import annotations
