@@ -251,7 +251,7 @@ def test_report_of_a_3d_plan_shows_the_3d_workspace_and_the_animation(planned, t
 
     # a verifier that cannot check the plan is a failed check on the page, not a crash
     def broken(*args, **kwargs):
-        raise SimulationError("the open-loop simulation stopped at t = 0.5 s")
+        raise SimulationError("left", 0.5, "step size too small")
 
     written = {}
 

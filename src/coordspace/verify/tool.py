@@ -110,7 +110,7 @@ def reference_torques(arm, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np
 
     A planar arm's closed form (``inverse_dynamics``); for an arm from URDF pinocchio's RNEA
     per sample, so that check 1 compares two implementations (the planner's path torques
-    come from :mod:`coordspace.robots.urdf_dynamics`).
+    come from :mod:`coordspace.robots.urdf_rnea`).
     """
     if _planar(arm):
         return arm.inverse_dynamics(q, dq, ddq)
