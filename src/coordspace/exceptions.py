@@ -236,6 +236,9 @@ class EndpointCollisionError(CoordspaceError, ValueError):
         links: The closest link pair, (link of robot 1, link of robot 2), 0-based.
         distance: Capsule distance of that pair [m] (negative: penetration depth).
         safety_margin: The required clearance d0 [m].
+
+    ``labels``: how the message names the pair (``capsule 6 (forearm_link)``); ``link k``
+    without.
     """
 
     def __init__(
@@ -245,6 +248,7 @@ class EndpointCollisionError(CoordspaceError, ValueError):
         links: tuple[int, int],
         distance: float,
         safety_margin: float,
+        labels: tuple[str, str] | None = None,
     ):
         self.where = where
         self.robots = robots
@@ -257,9 +261,10 @@ class EndpointCollisionError(CoordspaceError, ValueError):
         else:
             state = (f"are only {distance * 1000:.3g} mm apart, less than the safety margin "
                      f"{safety_margin * 1000:.3g} mm")
+        one, two = labels or (f"link {links[0] + 1}", f"link {links[1] + 1}")
         super().__init__(
-            f"the {where} configuration (s1 = s2 = {s}) is in collision: link {links[0] + 1} "
-            f"of robot 1 ({robots[0]}) and link {links[1] + 1} of robot 2 ({robots[1]}) {state}; "
+            f"the {where} configuration (s1 = s2 = {s}) is in collision: {one} of robot 1 "
+            f"({robots[0]}) and {two} of robot 2 ({robots[1]}) {state}; "
             f"move the {where} points of the paths apart"
         )
 
@@ -295,10 +300,14 @@ class CurveCollisionError(CoordspaceError):
         s1: s1 where the distance is smallest.
         s2: s2 there.
         safety_margin: The required clearance d0 [m].
+
+    ``labels``: how the message names the pair (``capsule 6 (forearm_link)``); ``link k``
+    without.
     """
 
     def __init__(self, curve: str, distance: float, lower_bound: float, s1: float, s2: float,
-                 links: tuple[int, int], safety_margin: float):
+                 links: tuple[int, int], safety_margin: float,
+                 labels: tuple[str, str] | None = None):
         self.curve = curve
         self.distance = float(distance)
         self.lower_bound = float(lower_bound)
@@ -308,9 +317,10 @@ class CurveCollisionError(CoordspaceError):
         what = ("collides" if distance <= safety_margin
                 else "is not certified clear (its certified lower bound is "
                      f"{lower_bound * 1000:.3g} mm)")
+        one, two = labels or (f"link {links[0] + 1}", f"link {links[1] + 1}")
         super().__init__(
             f"the coordination curve {curve} {what}: distance {distance * 1000:.3g} mm at "
-            f"s1 = {s1:.4f}, s2 = {s2:.4f} (link {links[0] + 1} of robot 1, link {links[1] + 1} "
+            f"s1 = {s1:.4f}, s2 = {s2:.4f} ({one} of robot 1, {two} "
             f"of robot 2), safety margin {safety_margin * 1000:.3g} mm; choose a curve that "
             "avoids the collision region (coordspace map shows it)")
 

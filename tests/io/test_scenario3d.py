@@ -134,6 +134,9 @@ def test_check_and_map_take_3d_arms(tmp_path):
     out = _cli("map", str(EXAMPLE), "-o", str(tmp_path / "m"), "--resolution", "60")
     assert out.returncode == 0, out.stderr
     assert "a monotone collision-free curve from (0, 0) to (1, 1): exists" in out.stdout
+    # capsules are named by index and link, not as links of a planar arm
+    assert "(capsule 6 (forearm_link) of robot 1 (left) and capsule 9 (wrist_3_link) of " \
+           "robot 2 (right))" in out.stdout, out.stdout
     assert (tmp_path / "m" / "cspace.png").is_file()
 
 

@@ -162,10 +162,10 @@ class CoordinationMap:
             f"{cert.count(COLLIDING) / n * 100:.2f}%, uncertain "
             f"{cert.count(UNCERTAIN) / n * 100:.3f}% (refined to {cert.tolerance:g})",
             f"minimum distance {low.distance * 1000:.2f} mm at s1 = {low.s1:.4f}, "
-            f"s2 = {low.s2:.4f} ({low.links(names)})",
+            f"s2 = {low.s2:.4f} ({low.links(names, self.space.labels)})",
             f"{len(self.components)} component(s) of cells not certified free",
         ]
-        lines += [c.describe(names) for c in self.components]
+        lines += [c.describe(names, self.space.labels) for c in self.components]
         lines.append("a monotone collision-free curve from (0, 0) to (1, 1): "
                      + self.monotone.describe(len(dmap.s1),
                                               largest_map_resolution(DEFAULT_BUDGET, True)))

@@ -145,11 +145,13 @@ class CollisionComponent:
     edges: tuple[str, ...]
     deepest: ClosestPoint | None = None
 
-    def describe(self, names: tuple[str, str]) -> str:
+    def describe(self, names: tuple[str, str],
+                 labels: tuple[tuple[str, ...], tuple[str, ...]] | None = None) -> str:
         """One-line description, e.g. for error messages.
 
         The depth, its place and the link pair named with it come from one sample
-        (:attr:`deepest`); other pairs that collide in the component follow.
+        (:attr:`deepest`); other pairs that collide in the component follow. ``labels``:
+        each robot's capsule names (:attr:`CoordinationSpace.labels`); ``link k`` without.
         """
         if self.deepest is not None:
             pair = (self.deepest.link1, self.deepest.link2)
@@ -159,14 +161,17 @@ class CollisionComponent:
         depth = (f"deepest penetration {-self.min_distance * 1000:.3g} mm"
                  if self.min_distance < 0 else f"closest {self.min_distance * 1000:.3g} mm")
         others = [p for p in self.link_pairs if p != pair]
-        also = ("; also " + ", ".join(f"link {i + 1} of robot 1 against link {j + 1} of robot 2"
+        def part(r: int, k: int) -> str:
+            return labels[r][k] if labels else f"link {k + 1}"
+
+        also = ("; also " + ", ".join(f"{part(0, i)} of robot 1 against {part(1, j)} of robot 2"
                                       for i, j in others[:3])
                 + (f" and {len(others) - 3} more pairs" if len(others) > 3 else "")
                 if others else "")
         edges = f", touching {' and '.join(self.edges)}" if self.edges else ""
         return (f"component {self.label} (s1 {self.s1_range[0]:.3f}–{self.s1_range[1]:.3f}, "
                 f"s2 {self.s2_range[0]:.3f}–{self.s2_range[1]:.3f}{edges}; {depth}{where}, "
-                f"{link_pair_text(names, *pair, joiner='against')}{also})")
+                f"{link_pair_text(names, *pair, joiner='against', labels=labels)}{also})")
 
 
 def _labels(cert: CellCertificate) -> tuple[np.ndarray, int]:
@@ -361,7 +366,7 @@ def require_monotone_path(
     else:
         advice = ("no monotone curve exists even with zero margin: one robot must leave its "
                   "path (or wait off it) to let the other pass")
-    described = "; ".join(c.describe(names) for c in comps) or "the start cell"
+    described = "; ".join(c.describe(names, space.labels) for c in comps) or "the start cell"
     if result.decided:
         message = (f"no monotone collision-free coordination curve from (0, 0) to (1, 1) with "
                    f"safety margin {d0 * 1000:.3g} mm: blocked by {described}; {advice}")

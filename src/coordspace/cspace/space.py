@@ -40,10 +40,16 @@ __all__ = [
 DISTANCE_MAP_BYTES_PER_POINT = 12
 
 
-def link_pair_text(names: tuple[str, str], link1: int, link2: int, joiner: str = "and") -> str:
-    """``link 1 of robot 1 (left) and link 2 of robot 2 (right)`` for 0-based links."""
-    return (f"link {link1 + 1} of robot 1 ({names[0]}) {joiner} link {link2 + 1} of robot 2 "
-            f"({names[1]})")
+def link_pair_text(names: tuple[str, str], link1: int, link2: int, joiner: str = "and",
+                   labels: tuple[tuple[str, ...], tuple[str, ...]] | None = None) -> str:
+    """``link 1 of robot 1 (left) and link 2 of robot 2 (right)`` for 0-based links.
+
+    ``labels``: each robot's capsule names (``Robot.capsule_labels``, e.g. ``capsule 6
+    (forearm_link)`` for arms from URDF); ``link k`` without.
+    """
+    one = labels[0][link1] if labels else f"link {link1 + 1}"
+    two = labels[1][link2] if labels else f"link {link2 + 1}"
+    return f"{one} of robot 1 ({names[0]}) {joiner} {two} of robot 2 ({names[1]})"
 
 
 @dataclass(frozen=True)
@@ -69,9 +75,10 @@ class ClosestPoint:
     link1: int
     link2: int
 
-    def links(self, names: tuple[str, str]) -> str:
+    def links(self, names: tuple[str, str],
+              labels: tuple[tuple[str, ...], tuple[str, ...]] | None = None) -> str:
         """The closest pair in words, e.g. ``link 1 of robot 1 (left) and link 2 of …``."""
-        return link_pair_text(names, self.link1, self.link2)
+        return link_pair_text(names, self.link1, self.link2, labels=labels)
 
 
 @dataclass(frozen=True)
@@ -208,6 +215,11 @@ class CoordinationSpace:
         """Names of robot 1 and robot 2."""
         return self.scenario.robots[0].name, self.scenario.robots[1].name
 
+    @property
+    def labels(self) -> tuple[tuple[str, ...], tuple[str, ...]]:
+        """How messages name each robot's capsules (``Robot.capsule_labels``)."""
+        return tuple(task.arm.capsule_labels for task in self.scenario.robots)  # type: ignore
+
     def points(self, robot: int, s: np.ndarray) -> np.ndarray:
         """The collision geometry of ``robot`` (0 or 1) along its path [m].
 
@@ -286,6 +298,7 @@ class CoordinationSpace:
         res = self.distance(np.array([0.0, 1.0]), np.array([0.0, 1.0]))
         for k, where in enumerate(("start", "goal")):
             if res.distance[k] <= self.safety_margin:
+                pair = (int(res.link1[k]), int(res.link2[k]))
                 raise EndpointCollisionError(
-                    where, self.names, (int(res.link1[k]), int(res.link2[k])),
-                    float(res.distance[k]), self.safety_margin)
+                    where, self.names, pair, float(res.distance[k]), self.safety_margin,
+                    (self.labels[0][pair[0]], self.labels[1][pair[1]]))

@@ -261,6 +261,11 @@ class PlanarArm:
         """Radius of each link's capsule [m], shape (n,) (the robot interface's name)."""
         return self.radii
 
+    @property
+    def capsule_labels(self) -> tuple[str, ...]:
+        """How messages name each capsule (``link 1``, ``link 2``, …)."""
+        return tuple(f"link {k + 1}" for k in range(self.n_joints))
+
     def capsule_points(self, q: np.ndarray) -> np.ndarray:
         """End points of every link's capsule in 3-D (z = 0) [m], shape (N, n, 2, 3).
 

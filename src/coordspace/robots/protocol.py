@@ -53,6 +53,11 @@ class Robot(Protocol):
         """Radius of each collision capsule [m], shape (C,)."""
         ...
 
+    @property
+    def capsule_labels(self) -> tuple[str, ...]:
+        """How messages name each capsule (``link 2``; ``capsule 4 (upper_arm_link)``)."""
+        ...
+
     def capsule_points(self, q: np.ndarray) -> np.ndarray:
         """World end points of every capsule's segment [m], shape (N, C, 2, 3)."""
         ...

@@ -308,6 +308,11 @@ class UrdfArm:
         """Radius of each capsule [m], shape (C,)."""
         return _readonly([c.radius for c in self.capsules])
 
+    @property
+    def capsule_labels(self) -> tuple[str, ...]:
+        """How messages name each capsule (``capsule 4 (upper_arm_link)``, …)."""
+        return tuple(f"capsule {k + 1} ({c.frame})" for k, c in enumerate(self.capsules))
+
     # ----------------------------------------------------------------- helpers
     def _configs(self, x: np.ndarray, field: str = "q") -> tuple[np.ndarray, bool]:
         x = np.asarray(x, dtype=float)

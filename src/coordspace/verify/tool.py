@@ -100,9 +100,7 @@ def orientation_error(arm, path, q: np.ndarray, s: np.ndarray) -> np.ndarray:
 
 def capsule_label(arm, c: int) -> str:
     """How messages name capsule ``c`` (0-based): ``link 2`` or ``capsule 4 (upper_arm_link)``."""
-    if _planar(arm):
-        return f"link {c + 1}"
-    return f"capsule {c + 1} ({arm.capsules[c].frame})"
+    return arm.capsule_labels[c]
 
 
 def reference_torques(arm, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:

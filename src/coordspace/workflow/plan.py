@@ -100,7 +100,9 @@ def plan_along(scenario: Scenario, curve, method: str | None = None,
     if not clearance.is_clear(scenario.safety_margin):
         raise CurveCollisionError(curve.label, clearance.sampled_minimum, clearance.lower_bound,
                                   clearance.s1, clearance.s2,
-                                  (clearance.link1, clearance.link2), scenario.safety_margin)
+                                  (clearance.link1, clearance.link2), scenario.safety_margin,
+                                  (space.labels[0][clearance.link1],
+                                   space.labels[1][clearance.link2]))
     trajectory = time_scale(scenario, curve, method=method or c.method,
                             gridpoints=gridpoints or c.gridpoints,
                             start_speed=c.start_speed, end_speed=c.end_speed)
