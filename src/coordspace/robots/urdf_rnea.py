@@ -44,6 +44,7 @@ import pinocchio as pin
 from numba import njit
 
 from coordspace.exceptions import ModelError
+from coordspace.robots.urdf_kinematics import chain_from_model
 
 __all__ = ["RneaChain", "chain_arrays", "path_coefficients"]
 
@@ -108,18 +109,12 @@ def chain_arrays(model: pin.Model) -> RneaChain:
             raise ModelError(f"joints[{k - 1}]", names[k - 1],
                              f"must continue one serial chain; it hangs off "
                              f"{model.names[model.parents[k]]!r}")
-    data = model.createData()
-    pin.computeJointJacobians(model, data, pin.neutral(model))
-    axes = np.empty((n, 3))
-    for k in range(1, n + 1):
-        col = pin.getJointJacobian(model, data, k, pin.LOCAL)[:, model.idx_vs[k]]
-        axes[k - 1] = col[3:] / np.linalg.norm(col[3:])
+    chain = chain_from_model(model, np.eye(4))  # placements and axes: one reading of them
     ks = range(1, n + 1)
     return RneaChain(
-        rotations=_c(np.array([model.jointPlacements[k].rotation for k in ks]).reshape(n, 3, 3)),
-        translations=_c(np.array([model.jointPlacements[k].translation for k in ks])
-                        .reshape(n, 3)),
-        axes=_c(axes),
+        rotations=chain.rotations,
+        translations=chain.translations,
+        axes=chain.axes,
         masses=_c([model.inertias[k].mass for k in ks]),
         coms=_c(np.array([model.inertias[k].lever for k in ks]).reshape(n, 3)),
         inertias=_c(np.array([model.inertias[k].inertia for k in ks]).reshape(n, 3, 3)),
