@@ -19,9 +19,7 @@ The backward pass computes the controllable sets :math:`K_i = [lo_i, hi_i]` from
 :math:`K_{i+1}`. The forward pass starts at x_start and takes the largest admissible u that
 stays controllable. Each stage's two-variable LP is solved in closed form: the half-planes
 α u + β x ≤ γ are split by the sign of α into lower and upper bounds of u; every pair
-(lower, upper) eliminates u (Fourier–Motzkin) and bounds x, rows with α ≈ 0 bound x alone;
-only the pairs that can make an end are formed (those near its vertex, found by Newton's
-method in O(M) and certified, with the numbers of all pairs).
+(lower, upper) eliminates u (Fourier–Motzkin) and bounds x, rows with α ≈ 0 bound x alone.
 No LP library: numba kernels, one stage's LP in :mod:`~coordspace.timing.reachability_planes`,
 the passes in :mod:`~coordspace.timing.reachability_kernels`.
 
@@ -49,9 +47,7 @@ from coordspace.timing.reachability_kernels import (
     START_HIGH,
     START_LOW,
     UNBOUNDED,
-    KnotRows,
     Passes,
-    RowCoefficients,
     solve_passes,
 )
 from coordspace.timing.reachability_planes import (  # noqa: F401 (FEASIBILITY_TOLERANCE: as before)
@@ -59,6 +55,8 @@ from coordspace.timing.reachability_planes import (  # noqa: F401 (FEASIBILITY_T
     X_MAX,
     X_NONNEGATIVE,
     ZERO_INERTIA,
+    KnotRows,
+    RowCoefficients,
 )
 from coordspace.timing.solution import InfeasibleError, PhaseSolution, SolutionInfo
 

@@ -1,9 +1,8 @@
 r"""The backward and forward passes of the reachability method (TOPP-RA), as numba kernels.
 
 See :mod:`~coordspace.timing.reachability` for the method. :func:`solve_passes` runs the
-backward pass (the controllable sets K_i from the end, each stage's half-planes collected by
-:func:`own_planes`, :func:`add_rows` and :func:`add_plane`, its LP solved by
-:func:`~coordspace.timing.reachability_planes.project_fast`) and the forward pass (from the start,
+backward pass (the controllable sets K_i from the end, each stage's LP solved by
+:func:`~coordspace.timing.reachability_planes.project`) and the forward pass (from the start,
 the largest admissible u = σ̈ that stays controllable) and returns a :class:`Passes`, one of
 the status codes below and the stage where it arose.
 """
@@ -20,9 +19,12 @@ from coordspace.timing.reachability_planes import (
     NEXT_LOWER,
     NEXT_UPPER,
     X_MAX,
-    X_NONNEGATIVE,
+    add_plane,
+    add_rows,
+    half_planes,
+    own_planes,
     project,
-    project_fast,
+    record_binding,
 )
 
 __all__ = [
@@ -33,16 +35,8 @@ __all__ = [
     "START_HIGH",
     "START_LOW",
     "UNBOUNDED",
-    "HalfPlanes",
-    "KnotRows",
     "Passes",
-    "RowCoefficients",
     "StageRows",
-    "add_plane",
-    "add_rows",
-    "half_planes",
-    "own_planes",
-    "record_binding",
     "solve_passes",
 ]
 
@@ -53,74 +47,6 @@ NONE = -100
 #: Status codes of :func:`solve_passes`: solved; a controllable set is empty; x_start above
 #: or below the first one; σ̈ unbounded above on a stage; x_end above x_max at σ = 1.
 OK, EMPTY, START_HIGH, START_LOW, UNBOUNDED, END_HIGH = range(6)
-
-
-class RowCoefficients(NamedTuple):
-    """The rows' A u + B x + C at every knot, shape (N, K) each (u = σ̈, x = σ̇², [1/s²])."""
-
-    #: A: coefficient of u.
-    accel: np.ndarray
-    #: B: coefficient of x.
-    speed: np.ndarray
-    #: C: the constant term (the rows' units: N·m, rad/s², ...).
-    offset: np.ndarray
-
-
-class KnotRows(NamedTuple):
-    """What the kernels read of :class:`LinearConstraints`, N knots and K rows."""
-
-    #: A, B, C at the knots (from the right: the start of a stage sees these).
-    right: RowCoefficients
-    #: A, B, C at the knots from the left (the end of a stage, interpolation scheme).
-    left: RowCoefficients
-    #: ℓ, shape (N, K) (−inf where none).
-    lower: np.ndarray
-    #: h, shape (N, K) (+inf where none).
-    upper: np.ndarray
-    #: Upper bound of x [1/s²], shape (N,) (inf where none).
-    x_max: np.ndarray
-    #: Per row, shape (K,): |coefficient of u| below this bounds x alone (from |A|).
-    accel_zero: np.ndarray
-    #: Per row, shape (K,): the same from |B|; for the end knot's rows, where u's coefficient
-    #: is A + 2Δ B, the threshold is accel_zero + 2Δ speed_zero.
-    speed_zero: np.ndarray
-
-
-class HalfPlanes(NamedTuple):
-    """The half-planes α u + β x ≤ γ of one stage (M slots each), and the projection's scratch."""
-
-    #: α: coefficient of u, shape (M,).
-    alpha: np.ndarray
-    #: β: coefficient of x, shape (M,).
-    beta: np.ndarray
-    #: γ: right-hand side, shape (M,).
-    gamma: np.ndarray
-    #: Magnitude of the terms of γ (|bound| + |C|), for the feasibility tolerance, shape (M,).
-    magnitude: np.ndarray
-    #: |α| at or below this: the half-plane bounds x alone, shape (M,).
-    zero: np.ndarray
-    #: What each half-plane is (4 k + 2 next + upper for row k, or a ``X_…`` / ``NEXT_…``
-    #: tag), int64, shape (M,).
-    tag: np.ndarray
-    #: Scratch: indices of the half-planes that bound u from below, int64, shape (M,).
-    lows: np.ndarray
-    #: Scratch: indices of those that bound u from above, int64, shape (M,).
-    highs: np.ndarray
-    #: The half-planes that make the lower end of x ([0:2]) and the upper end ([2:4]), or that
-    #: conflict when the set is empty; −1: none. int64, shape (4,).
-    binding: np.ndarray
-    #: Scratch of :func:`project_fast`: γ / α (u on the half-plane's line at x = 0), −β / α
-    #: (its slope du/dx) and line values or certificate margins, shape (M,) each; subsets of
-    #: ``lows`` and ``highs``, int64, shape (M,) each.
-    intercept: np.ndarray
-    slope: np.ndarray
-    value: np.ndarray
-    sub_lows: np.ndarray
-    sub_highs: np.ndarray
-    #: :func:`project_fast`'s pairs (low, high) of the last stage's vertices of the pairs'
-    #: upper end, lower end and upper end of the own half-planes (the next stage's first
-    #: guesses); −1: none. int64, shape (6,).
-    hint: np.ndarray
 
 
 class StageRows(NamedTuple):
@@ -154,70 +80,6 @@ class Passes(NamedTuple):
     #: Tags (:attr:`HalfPlanes.tag`) of the half-planes that bound or empty the failing set,
     #: as in :attr:`HalfPlanes.binding`; ``NONE``: none. int64, shape (4,).
     tags: np.ndarray
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def half_planes(size):
-    """Empty :class:`HalfPlanes` of ``size`` slots."""
-    return HalfPlanes(np.empty(size), np.empty(size), np.empty(size), np.empty(size),
-                      np.empty(size), np.empty(size, dtype=np.int64),
-                      np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64),
-                      np.empty(4, dtype=np.int64), np.empty(size), np.empty(size),
-                      np.empty(size), np.empty(size, dtype=np.int64),
-                      np.empty(size, dtype=np.int64), np.full(6, -1, dtype=np.int64))
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def add_rows(planes, n, i, coefficients, rows, du, at_next):
-    """Append the half-planes of knot i's rows, u entering with coefficient A + du B.
-
-    A, B, C come from ``coefficients`` (``rows.right`` or ``rows.left``); ``at_next`` (0 or
-    1: the stage's end knot) is recorded in the tags.
-    """
-    accel, speed, offset = coefficients.accel, coefficients.speed, coefficients.offset
-    for k in range(accel.shape[1]):
-        accel_k = accel[i, k] + du * speed[i, k]
-        zero_k = rows.accel_zero[k] + du * rows.speed_zero[k]
-        speed_k = speed[i, k]
-        offset_k = offset[i, k]
-        for side in range(2):
-            bound = rows.upper[i, k] if side == 1 else rows.lower[i, k]
-            if np.isfinite(bound):
-                sign = 1.0 if side == 1 else -1.0
-                planes.alpha[n] = sign * accel_k
-                planes.beta[n] = sign * speed_k
-                planes.gamma[n] = sign * (bound - offset_k)
-                planes.magnitude[n] = abs(bound) + abs(offset_k)
-                planes.zero[n] = zero_k
-                planes.tag[n] = 4 * k + 2 * at_next + side
-                n += 1
-    return n
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def add_plane(planes, n, alpha, beta, gamma, tag):
-    """Append the half-plane α u + β x ≤ γ (bounding x alone when α = 0)."""
-    planes.alpha[n], planes.beta[n], planes.gamma[n] = alpha, beta, gamma
-    planes.magnitude[n], planes.zero[n], planes.tag[n] = abs(gamma), 0.0, tag
-    return n + 1
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def own_planes(planes, i, rows):
-    """Fill the half-planes of knot i alone (its rows, 0 ≤ x ≤ x_max); their count."""
-    n = add_rows(planes, 0, i, rows.right, rows, 0.0, 0)
-    n = add_plane(planes, n, 0.0, -1.0, 0.0, X_NONNEGATIVE)
-    if np.isfinite(rows.x_max[i]):
-        n = add_plane(planes, n, 0.0, 1.0, rows.x_max[i], X_MAX)
-    return n
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def record_binding(planes, tags):
-    """tags[j] = the tag of binding half-plane j, where there is one."""
-    for j in range(4):
-        if planes.binding[j] >= 0:
-            tags[j] = planes.tag[planes.binding[j]]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -280,7 +142,7 @@ def _backward_pass(sigma, rows, interpolation, x_end, stage_rows, out):
         n = add_plane(planes, n, -two_delta, -1.0, -controllable[i + 1, 0], NEXT_LOWER)
         if np.isfinite(controllable[i + 1, 1]):
             n = add_plane(planes, n, two_delta, 1.0, controllable[i + 1, 1], NEXT_UPPER)
-        lo, hi, slack_lo, slack_hi, hi_own, empty = project_fast(planes, n, n_own)
+        lo, hi, slack_lo, slack_hi, hi_own, empty = project(planes, n, n_own)
         if empty:
             record_binding(planes, out.tags)
             return EMPTY, i, slack_lo, slack_hi
