@@ -334,17 +334,17 @@ def animate(
     """
     import matplotlib
 
-    if scenario.dimension == 3:
-        from coordspace.viz.animation3d import animate_3d
-
-        return animate_3d(scenario, sample, distance_map, curves, fps, max_frames, figsize)
     if not (np.isfinite(fps) and fps > 0):
         raise ModelError("fps", fps, "must be > 0 [1/s]")
-    frames = animation_frames(scenario, sample, max_frames)
+    frames = animation_frames(scenario, sample, max_frames)  # 2-D or 3-D frames
+    if scenario.dimension == 3:
+        from coordspace.viz.animation3d import _animation_3d as draw
+    else:
+        draw = _animation
     check_glyphs(scenario.name, *(task.name for task in scenario.robots))
     with matplotlib.rc_context({"text.parse_math": False,  # a "$" in a name stays a "$"
                                 "font.family": font_families()}):
-        return _animation(scenario, frames, distance_map, curves, fps, figsize)
+        return draw(scenario, frames, distance_map, curves, fps, figsize)
 
 
 def _animation(scenario, frames, distance_map, curves, fps, figsize):

@@ -27,7 +27,7 @@ from coordspace.viz.animation import (
     frame_indices,
 )
 from coordspace.viz.animation_layout import cspace_axes, figure_legend
-from coordspace.viz.workspace import ROBOT_COLORS, check_glyphs, font_families
+from coordspace.viz.workspace import ROBOT_COLORS
 from coordspace.viz.workspace3d import (
     capsule_artist,
     draw_table,
@@ -291,18 +291,12 @@ def animate_3d(
     Raises:
         ModelError: ``fps`` ≤ 0, ``max_frames`` < 2, a scenario that is not 3-D.
     """
-    import matplotlib
+    from coordspace.viz.animation import animate
 
     if scenario.dimension != 3:
         raise ModelError("scenario", f"{scenario.dimension}-D",
                          "must be 3-D (arms from URDF) for animate_3d; animate takes both")
-    if not (np.isfinite(fps) and fps > 0):
-        raise ModelError("fps", fps, "must be > 0 [1/s]")
-    frames = animation_frames_3d(scenario, sample, max_frames)
-    check_glyphs(scenario.name, *(task.name for task in scenario.robots))
-    with matplotlib.rc_context({"text.parse_math": False,  # a "$" in a name stays a "$"
-                                "font.family": font_families()}):
-        return _animation_3d(scenario, frames, distance_map, curves, fps, figsize)
+    return animate(scenario, sample, distance_map, curves, fps, max_frames, figsize)
 
 
 def _animation_3d(scenario, frames, distance_map, curves, fps, figsize):
