@@ -4,11 +4,14 @@ in UrdfArmPath (the same θ, θ′, θ″ and capsule points with and without it
 from __future__ import annotations
 
 import pickle
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from coordspace.paths.memo import PointMemo
+
+EXAMPLE = Path(__file__).parents[2] / "examples" / "two_ur5e.yaml"
 
 
 def _rows(s):
@@ -58,7 +61,7 @@ def test_put_keeps_stored_rows_and_pickling_drops_them():
 def ur5e_path():
     from coordspace.io.scenario_file import load_scenario
 
-    return load_scenario("examples/two_ur5e.yaml").joint_paths[0]
+    return load_scenario(EXAMPLE).joint_paths[0]
 
 
 def test_urdf_arm_path_with_and_without_memo(ur5e_path):
@@ -82,11 +85,11 @@ def test_urdf_arm_path_with_and_without_memo(ur5e_path):
 
 
 def test_repeated_pairs_of_the_coordination_space(ur5e_path):
-    """CoordinationSpace.distance computes each distinct (s1, s2) once: the same answers."""
+    """Repeated (s1, s2) in one call (the memo serves the repeats): the answers of one each."""
     from coordspace.cspace import CoordinationSpace
     from coordspace.io.scenario_file import load_scenario
 
-    space = CoordinationSpace(load_scenario("examples/two_ur5e.yaml"))
+    space = CoordinationSpace(load_scenario(EXAMPLE))
     rng = np.random.default_rng(4)
     grid = np.linspace(0.0, 1.0, 9)
     s1, s2 = rng.choice(grid, 200), rng.choice(grid, 200)

@@ -241,22 +241,12 @@ class CoordinationSpace:
         Args:
             s1: Robot 1's path parameters, shape (N,).
             s2: Robot 2's path parameters, shape (N,).
-
-        Each distinct pair (s1, s2) of the call is computed once.
         """
         s1 = np.atleast_1d(np.asarray(s1, dtype=float))
         s2 = np.atleast_1d(np.asarray(s2, dtype=float))
         if s1.shape != s2.shape or s1.ndim != 1:
             raise ModelError("s1, s2", (s1.shape, s2.shape), "must have the same shape (N,)")
-        pairs = np.empty(len(s1), dtype=complex)
-        pairs.real, pairs.imag = s1, s2
-        distinct, inverse = np.unique(pairs, return_inverse=True)
-        if len(distinct) < len(s1):  # each distinct pair once (cells share their corners)
-            d, pair = self.pair_distance(self.points(0, distinct.real),
-                                         self.points(1, distinct.imag))
-            d, pair = d[inverse.ravel()], pair[inverse.ravel()]
-        else:
-            d, pair = self.pair_distance(self.points(0, s1), self.points(1, s2))
+        d, pair = self.pair_distance(self.points(0, s1), self.points(1, s2))
         n2 = self.n_links[1]
         return PointDistance(d, pair // n2, pair % n2)
 
