@@ -189,7 +189,7 @@ def _axis_label(path: str) -> str:
 def _counts(rows) -> str:
     counts = {s: sum(_status(row) == s for row in rows) for s in STATUSES}
     parts = ", ".join(f"{counts[s]} {s}" for s in STATUSES)
-    return f"{len(rows)} variants: {parts}"
+    return f"{len(rows)} variant{'s' if len(rows) != 1 else ''}: {parts}"
 
 
 def _ticks(ax, axis: _Axis, which: str) -> None:
@@ -336,7 +336,7 @@ def study_heatmap(rows: Sequence[Mapping[str, object]], parameters: Sequence[str
                          np.ma.masked_invalid(values), cmap="viridis", vmin=lo, vmax=hi,
                          shading="flat")
     mesh.set_gid("makespan")
-    bar = fig.colorbar(mesh, ax=ax, fraction=0.05, pad=0.02, aspect=max(5, 10 * ny))
+    bar = fig.colorbar(mesh, ax=ax, fraction=0.05, pad=0.02, aspect=min(max(5, 10 * ny), 30))
     bar.set_label("makespan [s]", fontsize=8)
     bar.ax.tick_params(labelsize=7)
 
