@@ -1,16 +1,11 @@
 """Figures of a layout study: a heat map of makespan over two varied parameters, a best table.
 
 Both take the study's rows as plain data (one mapping per variant, the columns of
-``results.csv``: ``variant``, each varied field path, ``makespan_s``, ``lower_bound_s``,
-``gap``, ``order``, ``min_clearance_m``, ``status``, ``reason``, ``planning_time_s``); they draw
-or format what they are given and write no file.
-
-Several rows in one cell of the map (a study varying more than the two parameters shown, or a
-zip study repeating a pair) are drawn as one: the planned row of least makespan (ties: the
-lower variant index). A cell with no planned row takes the first status present in the
-precedence order of :data:`STATUSES`: ``planned > deadlock > invalid > error``; a cell is
-"deadlock" only if none of its rows is planned and at least one is a deadlock. A row marked
-planned without a finite makespan counts as an error.
+``results.csv``) and draw or format what they are given; they write no file. Several rows in
+one cell of the map (more varied parameters than the two shown, or a zip study repeating a
+pair) are drawn as one, by the precedence ``planned > deadlock > invalid > error``
+(:data:`STATUSES`): the planned row of least makespan (ties: the lower variant index), else
+the first status present; a row marked planned without a finite makespan counts as an error.
 """
 
 from __future__ import annotations
@@ -77,11 +72,9 @@ def _key(value):
         return float(value)
     if isinstance(value, (list, tuple)):
         return tuple(_key(v) for v in value)
-    if isinstance(value, Mapping):
-        return tuple((str(k), _key(v)) for k, v in value.items())
     try:
         hash(value)
-    except TypeError:
+    except TypeError:  # a mapping, a set: its text
         return repr(value)
     return value
 
@@ -100,10 +93,7 @@ def _axis(rows: Sequence[Mapping], name: str) -> _Axis:
     first: dict = {}
     for value in values:
         first.setdefault(_key(value), value)
-    if all(_is_number(v) for v in values):
-        keys = tuple(sorted(first))
-    else:
-        keys = tuple(first)
+    keys = tuple(sorted(first)) if all(_is_number(v) for v in values) else tuple(first)
     return _Axis(name, keys, tuple(plain_text(_label(first[k])) for k in keys))
 
 
@@ -117,10 +107,8 @@ def _makespan(row: Mapping) -> float:
 
 def _status(row: Mapping) -> str:
     """The row's status; planned without a finite makespan counts as an error."""
-    status = row["status"]
-    if status == "planned" and not math.isfinite(_makespan(row)):
-        return "error"
-    return status
+    planned = row["status"] == "planned"
+    return "error" if planned and not math.isfinite(_makespan(row)) else row["status"]
 
 
 def _check_rows(rows: Sequence[Mapping], needed: Sequence[str]) -> None:
@@ -159,14 +147,11 @@ def _best(rows: Sequence[Mapping]) -> Mapping | None:
 
 
 def _cell(rows: Sequence[Mapping]) -> _Cell:
-    best = _best(rows)
-    if best is not None:
-        return _Cell("planned", best, len(rows))
-    for status in STATUSES[1:]:
-        hit = [row for row in rows if _status(row) == status]
-        if hit:
-            return _Cell(status, min(hit, key=lambda r: int(r["variant"])), len(rows))
-    raise AssertionError("unreachable: every row has a status")
+    """The best planned row, else the first row of the first status present (STATUSES)."""
+    status = next(s for s in STATUSES if any(_status(r) == s for r in rows))
+    shown = _best(rows) if status == "planned" else min(
+        (r for r in rows if _status(r) == status), key=lambda r: int(r["variant"]))
+    return _Cell(status, shown, len(rows))
 
 
 def _grid(rows, x_axis: _Axis, y_axis: _Axis | None) -> dict[tuple[int, int], _Cell]:
@@ -193,16 +178,14 @@ def _counts(rows) -> str:
 
 
 def _ticks(ax, axis: _Axis, which: str) -> None:
-    n = len(axis.keys)
-    step = max(1, math.ceil(n / _MAX_TICKS))
-    positions = list(range(0, n, step))
+    positions = list(range(0, len(axis.keys), max(1, math.ceil(len(axis.keys) / _MAX_TICKS))))
     labels = [axis.labels[i] for i in positions]
-    if which == "x":
-        ax.set_xticks(positions, labels, fontsize=7,
-                      rotation=45 if max(map(len, labels)) > 5 else 0,
-                      ha="right" if max(map(len, labels)) > 5 else "center")
-    else:
+    if which == "y":
         ax.set_yticks(positions, labels, fontsize=7)
+        return
+    long = max(map(len, labels)) > 5
+    ax.set_xticks(positions, labels, fontsize=7, rotation=45 if long else 0,
+                  ha="right" if long else "center")
 
 
 def _text_color(mesh, value: float) -> str:
@@ -210,56 +193,54 @@ def _text_color(mesh, value: float) -> str:
     return "black" if 0.299 * r + 0.587 * g + 0.114 * b > 0.5 else "white"
 
 
+def _cell_text_and_colour(cell: _Cell | None, mesh) -> tuple[str, str]:
+    if cell is None:
+        return _MISSING, "0.5"
+    if cell.status == "planned":
+        return f"{_makespan(cell.row):.3f}", _text_color(mesh, _makespan(cell.row))
+    return cell.status, "black"
+
+
 def _draw_cells(ax, mesh, cells, shape, write: bool) -> list:
-    """Status cells hatched and coloured, values and labels written, missing cells "—"."""
+    """Status cells hatched and coloured, values and labels written, missing cells "—".
+
+    Returns the status patches, the first of each status labelled (for the legend).
+    """
     from matplotlib.patches import Rectangle
 
-    artists, labelled = [], set()
+    patches, labelled = [], set()
     fontsize = 8 if max(shape) <= 8 else 6
-    for ix in range(shape[1]):
-        for iy in range(shape[0]):
-            cell = cells.get((ix, iy))
-            if cell is None:
-                if write:
-                    artists.append(ax.text(ix, iy, _MISSING, ha="center", va="center",
-                                           fontsize=fontsize, color="0.5"))
-                continue
-            if cell.status == "planned":
-                if write:
-                    value = _makespan(cell.row)
-                    artists.append(ax.text(ix, iy, f"{value:.3f}", ha="center", va="center",
-                                           fontsize=fontsize, color=_text_color(mesh, value)))
-                continue
-            style = _STATUS_STYLES[cell.status]
-            label = cell.status if cell.status not in labelled else None
+    for iy, ix in np.ndindex(*shape):
+        cell = cells.get((ix, iy))
+        if cell is not None and cell.status != "planned":
+            label = None if cell.status in labelled else cell.status
             labelled.add(cell.status)
-            artists.append(ax.add_patch(Rectangle((ix - 0.5, iy - 0.5), 1, 1, edgecolor="0.2",
-                                                  lw=0.5, label=label, **style)))
-            if write:
-                artists.append(ax.text(ix, iy, cell.status, ha="center", va="center",
-                                       fontsize=fontsize, color="black"))
-    return artists
+            patches.append(ax.add_patch(Rectangle((ix - 0.5, iy - 0.5), 1, 1, edgecolor="0.2",
+                                                  lw=0.5, label=label,
+                                                  **_STATUS_STYLES[cell.status])))
+        if write:
+            text, colour = _cell_text_and_colour(cell, mesh)
+            ax.text(ix, iy, text, ha="center", va="center", fontsize=fontsize, color=colour)
+    return patches
 
 
 def _draw_best(ax, cells):
     """A double frame (black outside, white inside: seen on any colour) round the best cell.
 
-    Returns the frames and a legend handle for them (None: no planned cell).
+    Returns a legend handle for it (None: no planned cell).
     """
     from matplotlib.patches import Rectangle
 
-    planned = {ij: c for ij, c in cells.items() if c.status == "planned"}
+    planned = [(c.row, ij) for ij, c in cells.items() if c.status == "planned"]
     if not planned:
-        return [], None
-    (ix, iy), cell = min(planned.items(),
-                         key=lambda kv: (_makespan(kv[1].row), int(kv[1].row["variant"])))
-    value, variant = _makespan(cell.row), int(cell.row["variant"])
-    outer = Rectangle((ix - 0.5, iy - 0.5), 1, 1, fill=False, edgecolor="black", lw=4.0)
-    inner = Rectangle((ix - 0.5, iy - 0.5), 1, 1, fill=False, edgecolor="white", lw=1.8,
-                      gid="best")
-    proxy = Rectangle((0, 0), 1, 1, fill=False, edgecolor="black", lw=2.0,
-                      label=f"best: {value:.4f} s (variant {variant})")
-    return [ax.add_patch(outer), ax.add_patch(inner)], proxy
+        return None
+    best = _best([row for row, _ in planned])
+    ix, iy = next(ij for row, ij in planned if row is best)
+    for colour, lw, gid in (("black", 4.0, None), ("white", 1.8, "best")):
+        ax.add_patch(Rectangle((ix - 0.5, iy - 0.5), 1, 1, fill=False, edgecolor=colour, lw=lw,
+                               gid=gid))
+    return Rectangle((0, 0), 1, 1, fill=False, edgecolor="black", lw=2.0,
+                     label=f"best: {_makespan(best):.4f} s (variant {int(best['variant'])})")
 
 
 def _subtitle(rows, parameters, x_axis, y_axis, cells, width: int) -> str:
@@ -341,7 +322,7 @@ def study_heatmap(rows: Sequence[Mapping[str, object]], parameters: Sequence[str
     bar.ax.tick_params(labelsize=7)
 
     status_patches = _draw_cells(ax, mesh, cells, (ny, nx), write=nx * ny <= _MAX_WRITTEN)
-    _, best = _draw_best(ax, cells)
+    best = _draw_best(ax, cells)
     ax.set_xlim(-0.5, nx - 0.5)
     ax.set_ylim(-0.5, ny - 0.5)
     ax.set_facecolor("white")
@@ -356,7 +337,7 @@ def study_heatmap(rows: Sequence[Mapping[str, object]], parameters: Sequence[str
     fig.suptitle(plain_text(title if title is not None else default), fontsize=10)
     ax.set_title(_subtitle(rows, parameters, x_axis, y_axis, cells, int(14 * width)),
                  fontsize=8)
-    handles = [a for a in status_patches if a.get_label() in STATUSES]
+    handles = [p for p in status_patches if p.get_label() in STATUSES]
     handles += [] if best is None else [best]
     if handles:
         fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=7,
@@ -414,7 +395,5 @@ def study_best_table(rows: Sequence[Mapping[str, object]], parameters: Sequence[
                  _number(row.get("gap"), 100.0, 2), _cell_text(row.get("order", "")),
                  _number(row.get("min_clearance_m"), 1000.0, 1)]
         lines.append("| " + " | ".join(cells) + " |")
-    shown = min(n, len(planned))
-    lines.append("")
-    lines.append(f"{_counts(rows)} (best {shown} of {len(planned)} planned shown)")
+    lines += ["", f"{_counts(rows)} (best {min(n, len(planned))} of {len(planned)} planned shown)"]
     return "\n".join(lines)
