@@ -32,6 +32,7 @@ _STATUS_STYLES = {
     "error": {"facecolor": "tab:pink", "hatch": "..", "alpha": 0.7},
 }
 _MISSING = "—"
+_LABEL_BOX = {"boxstyle": "round,pad=0.15", "facecolor": "white", "edgecolor": "none"}
 #: cells beyond which values are no longer written in the cells (colours and hatches remain)
 _MAX_WRITTEN = 400
 #: tick labels beyond which only every k-th is shown
@@ -98,7 +99,10 @@ def _axis(rows: Sequence[Mapping], name: str) -> _Axis:
 
 
 def _makespan(row: Mapping) -> float:
-    value = row.get("makespan_s", math.nan)
+    return _float(row.get("makespan_s"))
+
+
+def _float(value) -> float:
     try:
         return float(value)
     except (TypeError, ValueError):
@@ -202,10 +206,7 @@ def _cell_text_and_colour(cell: _Cell | None, mesh) -> tuple[str, str]:
 
 
 def _draw_cells(ax, mesh, cells, shape, write: bool) -> list:
-    """Status cells hatched and coloured, values and labels written, missing cells "—".
-
-    Returns the status patches, the first of each status labelled (for the legend).
-    """
+    """Hatch status cells, write values and labels ("—": missing); the first of each labelled."""
     from matplotlib.patches import Rectangle
 
     patches, labelled = [], set()
@@ -220,7 +221,9 @@ def _draw_cells(ax, mesh, cells, shape, write: bool) -> list:
                                                   **_STATUS_STYLES[cell.status])))
         if write:
             text, colour = _cell_text_and_colour(cell, mesh)
-            ax.text(ix, iy, text, ha="center", va="center", fontsize=fontsize, color=colour)
+            box = None if cell is None or cell.status == "planned" else _LABEL_BOX
+            ax.text(ix, iy, text, ha="center", va="center", fontsize=fontsize, color=colour,
+                    bbox=box)
     return patches
 
 
@@ -346,10 +349,7 @@ def study_heatmap(rows: Sequence[Mapping[str, object]], parameters: Sequence[str
 
 
 def _number(value, scale: float, decimals: int) -> str:
-    try:
-        v = float(value) * scale
-    except (TypeError, ValueError):
-        return _MISSING
+    v = _float(value) * scale
     return f"{v:.{decimals}f}" if math.isfinite(v) else _MISSING
 
 
