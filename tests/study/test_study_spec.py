@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import inspect
 import itertools
 import re
 from decimal import Decimal
@@ -102,6 +103,7 @@ def test_product_order_and_count_match_itertools():
     got = [tuple(v for _, v in variant.values) for variant in study.variants()]
     assert got == expected
     assert [variant.index for variant in study.variants()] == list(range(30))
+    assert inspect.isgenerator(study.variants())
     names = [name for name, _ in study.variant(0).values]
     assert names == ["robots[1].base[0]", "robots[1].base[1]", "safety_margin"]
     assert study.variant(-1).values == study.variant(29).values
@@ -126,6 +128,12 @@ def test_range_values_are_exact_decimals():
                                                 ("0.85", "0.9", "0.95", "1.0", "1.05")]
     assert margin == (0.03, 0.02, 0.01, 0.0)
     assert angle == (2.6,)
+    study = _study({"coordination.gridpoints": {"range": [500, 1000, 3]},
+                    "robots[1].base[0]": {"range": [1, 2, 3]}})
+    gridpoints, base = (p.values for p in study.parameters)
+    assert gridpoints == (500, 750, 1000) and all(type(v) is int for v in gridpoints)
+    assert base == (1.0, 1.5, 2.0)
+    assert scenario_from_dict(study.variant(6).scenario).coordination.gridpoints == 1000
 
 
 def test_variant_scenario_is_a_deep_copy_with_the_values():

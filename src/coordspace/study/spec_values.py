@@ -73,6 +73,9 @@ def range_values(spec: object, field: str, source: str | None) -> list[float]:
     Each is ``start + (stop − start)·k/(count − 1)`` rounded to 12 significant digits, so
     that ``[0.85, 1.05, 5]`` gives exactly 0.85, 0.9, 0.95, 1.0 and 1.05. ``count`` 1 gives
     ``[start]`` and needs ``stop == start`` (a different stop would be silently ignored).
+    Integer ``start`` and ``stop`` whose difference ``count − 1`` divides give integers
+    (``[500, 1000, 3]`` → 500, 750, 1000, for fields such as ``coordination.gridpoints``);
+    otherwise the values are floats.
 
     Args:
         spec: The list ``[start, stop, count]``.
@@ -98,12 +101,18 @@ def range_values(spec: object, field: str, source: str | None) -> list[float]:
         if stop != start:
             raise ScenarioError(field, spec, "count 1 gives the one value start, so stop must "
                                 "equal start (or give a list of values)", source)
-        return [start]
+        return [spec[0] if _is_int(spec[0]) else start]
     if stop == start:
         raise ScenarioError(field, spec, f"start = stop would give {count} equal values; give "
                             "different start and stop, or count 1", source)
+    if _is_int(spec[0]) and _is_int(spec[1]) and (spec[1] - spec[0]) % (count - 1) == 0:
+        return [spec[0] + (spec[1] - spec[0]) // (count - 1) * k for k in range(count)]
     step = stop - start
     return [float(f"{start + step * k / (count - 1):.12g}") for k in range(count)]
+
+
+def _is_int(value: object) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
 
 
 def parameter_values(value: object, field: str, source: str | None) -> tuple[object, ...]:
