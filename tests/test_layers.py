@@ -16,7 +16,7 @@ import coordspace
 
 ROOT = Path(coordspace.__file__).parent
 
-ABOVE_CORE = {"planning", "verify", "viz", "workflow", "text", "cli", "study"}
+ABOVE_CORE = {"planning", "verify", "viz", "workflow", "text", "cli", "cli_study", "study"}
 
 #: layer → layers it must not import (docs/architecture.md)
 FORBIDDEN = {
@@ -29,16 +29,17 @@ FORBIDDEN = {
     "paths": {"scenario", "curves", "io", "cspace", "timing"} | ABOVE_CORE,
     "scenario": {"curves", "io", "cspace", "timing"} | ABOVE_CORE,
     "curves": {"timing", "planning", "cspace", "io", "viz", "workflow", "verify", "study",
-               "cli", "cli_outputs"},
+               "cli", "cli_study"},
     "io": {"timing", "cspace"} | ABOVE_CORE,
     "cspace": {"timing"} | ABOVE_CORE,
     "timing": {"cspace"} | ABOVE_CORE,
     "scenes": ABOVE_CORE,
     "planning": ABOVE_CORE - {"planning"},
-    "verify": {"timing", "planning", "viz", "workflow", "text", "cli", "study"},
-    "viz": {"planning", "verify", "workflow", "text", "cli", "study"},
-    "workflow": {"cli"},
-    "text": {"workflow", "cli"},
+    "verify": {"timing", "planning", "viz", "workflow", "text", "cli", "cli_study", "study"},
+    "viz": {"planning", "verify", "workflow", "text", "cli", "cli_study", "study"},
+    "workflow": {"cli", "cli_study", "study"},
+    "text": {"workflow", "cli", "cli_study", "study"},
+    "study": {"cli", "cli_study"},
 }
 
 #: the io modules that write files: viz draws, it never writes

@@ -34,6 +34,7 @@ from coordspace.paths import (
 from coordspace.planning import PlanResult, plan
 from coordspace.robots import Link, PlanarArm, scara
 from coordspace.scenario import Coordination, RobotTask, Scenario
+from coordspace.study import Study, StudyResult, load_study, run_study
 from coordspace.timing import InfeasibleError, Trajectory, time_scale
 from coordspace.verify import verify_plan
 from coordspace.workflow import PlanOutcome, plan_scenario
@@ -69,6 +70,8 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "SingularityError",
+    "Study",
+    "StudyResult",
     "Trajectory",
     "UnreachableError",
     "__version__",
@@ -76,9 +79,11 @@ __all__ = [
     "clearance_along",
     "demo_scenario_path",
     "load_scenario",
+    "load_study",
     "map_coordination_space",
     "plan",
     "plan_scenario",
+    "run_study",
     "scara",
     "scenario_from_dict",
     "time_scale",

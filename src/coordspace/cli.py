@@ -19,6 +19,7 @@ from pathlib import Path
 
 from coordspace import defaults
 from coordspace._version import __version__
+from coordspace.cli_study import add_study_parser
 from coordspace.exceptions import CoordspaceError
 
 __all__ = ["EXIT_CHECK_FAILED", "EXIT_INTERNAL_ERROR", "EXIT_USER_ERROR", "main"]
@@ -305,6 +306,7 @@ def build_parser() -> argparse.ArgumentParser:
                            "./coordspace-demo-3d/)")
     _force(demo)
     demo.set_defaults(func=_cmd_demo)
+    add_study_parser(sub, _force)
     return parser
 
 

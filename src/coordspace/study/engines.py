@@ -1,0 +1,142 @@
+"""Where a study's variants run: one small interface, :class:`concurrent.futures.Executor`.
+
+* :class:`SerialExecutor`: in this process, one variant after the other (the default);
+* local processes: a :class:`~concurrent.futures.ProcessPoolExecutor` (``--workers N``);
+* Dask: an existing cluster (``--scheduler tcp://host:8786``, or ``address:`` in the study
+  file) or a new ``LocalCluster`` (``--dask``), through ``Client.get_executor()``. Dask is
+  the optional extra ``pip install 'coordspace[dask]'``.
+
+Any other executor (an MPI pool, a cloud batch service) that takes ``submit(fn, task)`` and
+returns :class:`concurrent.futures.Future` objects can be given to
+:func:`~coordspace.study.run.run_study` as it is.
+
+Worker processes plan with one numba thread each, so that N workers share N cores without
+oversubscription; they are started with ``spawn`` (numba's thread pools do not survive a
+``fork``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+from collections.abc import Iterator
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
+
+from coordspace.exceptions import CoordspaceError
+
+__all__ = ["DASK_EXTRA", "EngineError", "SerialExecutor", "open_executor", "worker_setup"]
+
+#: How to install the Dask engine.
+DASK_EXTRA = "pip install 'coordspace[dask]'"
+#: Most local worker processes accepted.
+MAX_WORKERS = 512
+# seconds to wait for a Dask scheduler to answer
+_CONNECT_TIMEOUT = 10
+
+
+class EngineError(CoordspaceError):
+    """An execution engine cannot be started (Dask missing, no scheduler at the address)."""
+
+
+class SerialExecutor(Executor):
+    """Runs each submitted call at once, in this process (a finished future per call)."""
+
+    def __init__(self):
+        self._shutdown = False
+
+    def submit(self, fn, /, *args, **kwargs) -> Future:
+        """Run ``fn(*args, **kwargs)`` now; its result (or exception) in a done future."""
+        if self._shutdown:
+            raise RuntimeError("cannot schedule new futures after shutdown")
+        future: Future = Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except (KeyboardInterrupt, SystemExit):
+            raise
+        except BaseException as exc:
+            future.set_exception(exc)
+        return future
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        """No more calls are accepted."""
+        self._shutdown = True
+
+
+def worker_setup() -> None:
+    """A worker process's start: one numba thread (the workers share the cores)."""
+    os.environ["NUMBA_NUM_THREADS"] = "1"
+    with contextlib.suppress(ImportError, ValueError):
+        import numba
+
+        numba.set_num_threads(1)
+
+
+def _dask():
+    try:
+        import distributed
+    except ImportError:
+        raise EngineError(f"the Dask engine needs dask and distributed: {DASK_EXTRA}") from None
+    return distributed
+
+
+def _check_workers(workers: int | None) -> None:
+    if workers is not None and not 1 <= workers <= MAX_WORKERS:
+        raise EngineError(f"--workers must be an integer from 1 to {MAX_WORKERS}, got {workers}")
+
+
+@contextlib.contextmanager
+def _dask_executor(address: str | None, workers: int | None) -> Iterator[Executor]:
+    distributed = _dask()
+    with contextlib.ExitStack() as stack:
+        if address is None:
+            cluster = stack.enter_context(distributed.LocalCluster(
+                n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                processes=True, dashboard_address=None, silence_logs=40))
+            client = stack.enter_context(distributed.Client(cluster))
+        else:
+            try:
+                client = stack.enter_context(distributed.Client(address,
+                                                                timeout=_CONNECT_TIMEOUT))
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise EngineError(f"cannot reach the Dask scheduler at {address} "
+                                  f"({type(exc).__name__}: {exc}); is it running, and is the "
+                                  "address scheme://host:port?") from None
+        client.run(worker_setup)
+        executor = client.get_executor(pure=False)
+        try:
+            yield executor
+        finally:
+            executor.shutdown(wait=False)
+
+
+@contextlib.contextmanager
+def open_executor(workers: int | None = None, scheduler: str | None = None,
+                  dask: bool = False) -> Iterator[Executor]:
+    """The executor of a study run, shut down on leaving the ``with`` block.
+
+    Args:
+        workers: Local worker processes (``None`` or 1 with neither ``scheduler`` nor
+            ``dask``: serial, in this process); with ``dask``, the LocalCluster's workers
+            (default: one per core).
+        scheduler: A Dask scheduler's address (``tcp://host:8786``).
+        dask: A Dask ``LocalCluster`` (when no ``scheduler`` is given).
+
+    Raises:
+        EngineError: Dask is not installed, the scheduler cannot be reached, or ``workers``
+            is out of range.
+    """
+    _check_workers(workers)
+    if scheduler is not None or dask:
+        with _dask_executor(scheduler, workers) as executor:
+            yield executor
+        return
+    if workers is None or workers == 1:
+        yield SerialExecutor()
+        return
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=worker_setup,
+                               mp_context=multiprocessing.get_context("spawn"))
+    try:
+        yield pool
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
