@@ -60,8 +60,9 @@ def _cmd_study(args: argparse.Namespace) -> int:
     from coordspace.study.spec import load_study
 
     study = load_study(args.study, force=args.force)
-    scheduler = args.scheduler or (study.address if not args.dask and args.workers is None
-                                   else None)
+    # --scheduler, then --workers alone (local processes), then the study's address
+    local = args.workers is not None and not args.dask
+    scheduler = args.scheduler or (None if local else study.address)
     out = Path(args.output)
     try:
         with open_executor(workers=args.workers, scheduler=scheduler,

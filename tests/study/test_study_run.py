@@ -260,3 +260,19 @@ def test_an_unreachable_scheduler_is_one_line(reference, monkeypatch, capsys):
                  "--scheduler", "tcp://127.0.0.1:9"])
     err = capsys.readouterr().err
     assert code == 2 and "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in err
+
+
+def test_the_example_study_loads_and_its_variants_plan():
+    from pathlib import Path
+
+    from coordspace.study.runner import VariantTask, run_variant
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "layout_study.yaml"
+    study = load_study(example)
+    assert len(study) == 49 and [p.name for p in study.parameters] == [
+        "robots[1].base[0]", "robots[1].base[1]"]
+    assert study.parameters[0].values == (0.75, 0.8, 0.85, 0.9, 0.95, 1.0, 1.05)
+    for index, status in ((1, "planned"), (44, "invalid")):  # (0.75, -0.6); (1.05, -0.55)
+        v = study.variant(index)
+        row = run_variant(VariantTask(index, v.values, v.scenario, study.scenario_source))
+        assert row["status"] == status, row["reason"]

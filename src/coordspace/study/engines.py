@@ -10,14 +10,16 @@ Any other executor (an MPI pool, a cloud batch service) that takes ``submit(fn, 
 returns :class:`concurrent.futures.Future` objects can be given to
 :func:`~coordspace.study.run.run_study` as it is.
 
-Worker processes plan with one numba thread each, so that N workers share N cores without
-oversubscription; they are started with ``spawn`` (numba's thread pools do not survive a
-``fork``).
+On every engine but the serial one each variant plans with one numba thread (the task sets
+it: numba's setting is per thread), so that N workers share N cores without
+oversubscription; local processes are started with ``spawn`` (numba's thread pools do not
+survive a ``fork``), with ``NUMBA_NUM_THREADS=1`` as LocalCluster workers are.
 """
 
 from __future__ import annotations
 
 import contextlib
+import logging
 import multiprocessing
 import os
 from collections.abc import Iterator
@@ -25,12 +27,20 @@ from concurrent.futures import Executor, Future, ProcessPoolExecutor
 
 from coordspace.exceptions import CoordspaceError
 
-__all__ = ["DASK_EXTRA", "EngineError", "SerialExecutor", "open_executor", "worker_setup"]
+__all__ = ["DASK_EXTRA", "LOCAL_CLUSTER_CONFIG", "EngineError", "SerialExecutor", "open_executor",
+           "worker_setup"]
 
 #: How to install the Dask engine.
 DASK_EXTRA = "pip install 'coordspace[dask]'"
 #: Most local worker processes accepted.
 MAX_WORKERS = 512
+#: Dask settings of a LocalCluster. Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_ =
+#: 65536, which makes glibc hand freed memory back at once: numpy's many fresh arrays then
+#: fault their pages in again, and a plan takes ~1.5× as long (allocation-bound numpy 3×);
+#: the statistical profiler samples every thread's stack each 10 ms under the GIL. A
+#: LocalCluster runs without both; configure a cluster of your own the same way.
+LOCAL_CLUSTER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+                        "distributed.worker.profile.enabled": False}
 # seconds to wait for a Dask scheduler to answer
 _CONNECT_TIMEOUT = 10
 
@@ -88,11 +98,15 @@ def _check_workers(workers: int | None) -> None:
 @contextlib.contextmanager
 def _dask_executor(address: str | None, workers: int | None) -> Iterator[Executor]:
     distributed = _dask()
+    import dask
+
     with contextlib.ExitStack() as stack:
         if address is None:
+            stack.enter_context(dask.config.set(LOCAL_CLUSTER_CONFIG))
             cluster = stack.enter_context(distributed.LocalCluster(
                 n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                processes=True, dashboard_address=None, silence_logs=40))
+                processes=True, dashboard_address=None, silence_logs=logging.CRITICAL,
+                env={"NUMBA_NUM_THREADS": "1"}))
             client = stack.enter_context(distributed.Client(cluster))
         else:
             try:

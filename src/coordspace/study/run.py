@@ -67,9 +67,9 @@ def _in_flight(executor: Executor) -> int:
     return _IN_FLIGHT_PER_WORKER * workers if workers else _IN_FLIGHT_UNKNOWN
 
 
-def _task(study: Study, index: int) -> VariantTask:
+def _task(study: Study, index: int, threads: int | None) -> VariantTask:
     variant = study.variant(index)
-    return VariantTask(index, variant.values, variant.scenario, study.scenario_source)
+    return VariantTask(index, variant.values, variant.scenario, study.scenario_source, threads)
 
 
 def _execute(study: Study, todo: list[int], executor: Executor, rows: dict,
@@ -79,13 +79,15 @@ def _execute(study: Study, todo: list[int], executor: Executor, rows: dict,
     pending: dict[Future, int] = {}
     queue = iter(todo)
     limit = _in_flight(executor)
+    # in this process numba keeps its threads; on any other engine each task takes one
+    threads = None if isinstance(executor, SerialExecutor) else 1
 
     def fill() -> None:
         while len(pending) < limit:
             index = next(queue, None)
             if index is None:
                 return
-            pending[executor.submit(run_variant, _task(study, index))] = index
+            pending[executor.submit(run_variant, _task(study, index, threads))] = index
 
     try:
         fill()

@@ -54,12 +54,16 @@ class VariantTask:
         values: (field path, value) of each varied parameter.
         scenario: The variant's scenario mapping (plain YAML data).
         source: The scenario's file, for messages and relative URDF paths (or None).
+        threads: numba threads for the planning (None: numba's default). Parallel engines
+            give 1: their workers share the cores (numba's setting is per thread, so the
+            task sets it in the thread that runs it).
     """
 
     index: int
     values: tuple[tuple[str, object], ...]
     scenario: dict
     source: str | None = None
+    threads: int | None = None
 
 
 def _one_line(text: str) -> str:
@@ -120,6 +124,16 @@ def run_variant(task: VariantTask) -> dict:
     ``planning_time_s`` is the variant's wall time [s] (reading its scenario included).
     """
     started = time.perf_counter()
-    figures = _plan(task)
+    if task.threads is None:
+        figures = _plan(task)
+    else:  # this thread's numba setting, for this variant only
+        import numba
+
+        previous = numba.get_num_threads()
+        numba.set_num_threads(max(1, min(task.threads, numba.config.NUMBA_NUM_THREADS)))
+        try:
+            figures = _plan(task)
+        finally:
+            numba.set_num_threads(previous)
     return {"variant": task.index, **dict(task.values), **figures,
             "planning_time_s": time.perf_counter() - started}
