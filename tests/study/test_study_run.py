@@ -276,3 +276,19 @@ def test_the_example_study_loads_and_its_variants_plan():
         v = study.variant(index)
         row = run_variant(VariantTask(index, v.values, v.scenario, study.scenario_source))
         assert row["status"] == status, row["reason"]
+
+
+def test_an_interrupt_stops_the_local_workers_without_waiting_for_their_variants():
+    import time
+    from concurrent.futures.process import BrokenProcessPool
+
+    with pytest.raises(KeyboardInterrupt), open_executor(workers=2) as pool:
+        running = pool.submit(time.sleep, 30)
+        while not running.running():
+            time.sleep(0.05)
+        workers = list(pool._processes.values())
+        raise KeyboardInterrupt
+    for p in workers:
+        p.join(timeout=10)
+    assert not any(p.is_alive() for p in workers)
+    assert isinstance(running.exception(), BrokenProcessPool)  # stopped, not waited for

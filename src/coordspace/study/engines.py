@@ -22,6 +22,7 @@ import contextlib
 import logging
 import multiprocessing
 import os
+import signal
 from collections.abc import Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 
@@ -74,12 +75,27 @@ class SerialExecutor(Executor):
 
 
 def worker_setup() -> None:
-    """A worker process's start: one numba thread (the workers share the cores)."""
+    """A worker process's start: one numba thread (the workers share the cores).
+
+    Ctrl-C is left to the main process, which stops the workers (else each would print a
+    traceback).
+    """
     os.environ["NUMBA_NUM_THREADS"] = "1"
+    with contextlib.suppress(ValueError):  # only a main thread may set it
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
     with contextlib.suppress(ImportError, ValueError):
         import numba
 
         numba.set_num_threads(1)
+
+
+def _stop_processes(pool: ProcessPoolExecutor) -> None:
+    """Stop a process pool at once (an interrupt): its running variants are not waited for."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())  # before shutdown
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.terminate()
 
 
 def _dask():
@@ -152,5 +168,8 @@ def open_executor(workers: int | None = None, scheduler: str | None = None,
                                mp_context=multiprocessing.get_context("spawn"))
     try:
         yield pool
+    except BaseException:
+        _stop_processes(pool)
+        raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
