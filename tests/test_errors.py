@@ -32,6 +32,9 @@ ALLOWED = {
     ("timing/integration_phase.py", "StepArraysFull"),
     # control flow of one scene draw (a rejected draw is drawn again), never escapes
     ("scenes.py", "_Reject"),
+    # control flow of one field path's walk (a part that is not there), caught by
+    # check_field_path, which raises the ScenarioError; never escapes
+    ("study/fieldpath.py", "_NoField"),
     # the CLI's signal handler raises it (a BaseException, so that no handler swallows it)
     ("cli.py", "_Terminated"),
 }

@@ -20,6 +20,7 @@ __all__ = [
     "CurveError",
     "DelayError",
     "EndpointCollisionError",
+    "EngineError",
     "FolderError",
     "InfeasibleError",
     "JacobianSingularityError",
@@ -36,6 +37,7 @@ __all__ = [
     "SceneError",
     "SimulationError",
     "SingularityError",
+    "StudyIncompleteError",
     "UnreachableError",
     "WriterUnavailableError",
 ]
@@ -648,3 +650,26 @@ class JacobianSingularityError(SingularityError):
             f"Jacobian is {margin:.4g} at s = {float(s):.6g}, must stay ≥ {tolerance:.4g} (keep "
             "the wrist away from straight (θ5 = 0), the elbow from stretched or folded, and the "
             "wrist centre off the shoulder axis)")
+
+
+class EngineError(CoordspaceError):
+    """A study's execution engine cannot be started (Dask missing, no scheduler there)."""
+
+
+class StudyIncompleteError(CoordspaceError):
+    """Some variants of a study could not be run (a worker died, a task could not be sent).
+
+    Every other variant's row is stored; running the study again computes the missing ones.
+
+    Attributes:
+        failures: (variant index, what went wrong) per missing variant.
+        result: The rows that were computed (a ``coordspace.study.StudyResult``).
+    """
+
+    def __init__(self, failures: list[tuple[int, str]], result, where: str):
+        self.failures, self.result = failures, result
+        first = failures[0]
+        super().__init__(
+            f"{len(failures)} of {result.total} variants could not be run (variant "
+            f"{first[0]}: {first[1]}); the other rows are stored{where}: run the study again "
+            "to compute the missing ones")

@@ -26,7 +26,7 @@ import signal
 from collections.abc import Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 
-from coordspace.exceptions import CoordspaceError
+from coordspace.exceptions import EngineError
 
 __all__ = ["DASK_EXTRA", "LOCAL_CLUSTER_CONFIG", "EngineError", "SerialExecutor", "open_executor",
            "worker_setup"]
@@ -44,10 +44,6 @@ LOCAL_CLUSTER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHO
                         "distributed.worker.profile.enabled": False}
 # seconds to wait for a Dask scheduler to answer
 _CONNECT_TIMEOUT = 10
-
-
-class EngineError(CoordspaceError):
-    """An execution engine cannot be started (Dask missing, no scheduler at the address)."""
 
 
 class SerialExecutor(Executor):

@@ -12,7 +12,7 @@ from collections.abc import Callable, Mapping
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from pathlib import Path
 
-from coordspace.exceptions import CoordspaceError
+from coordspace.exceptions import StudyIncompleteError
 from coordspace.study.engines import SerialExecutor
 from coordspace.study.result import StudyResult
 from coordspace.study.runner import VariantTask, run_variant
@@ -28,25 +28,6 @@ Progress = Callable[[int, int, dict | None], None]
 # futures in flight per worker: enough to keep every worker busy, few enough to stop quickly
 _IN_FLIGHT_PER_WORKER = 4
 _IN_FLIGHT_UNKNOWN = 64
-
-
-class StudyIncompleteError(CoordspaceError):
-    """Some variants could not be run (a worker died, a task could not be sent).
-
-    Every other variant's row is stored; running the study again computes the missing ones.
-
-    Attributes:
-        failures: (variant index, what went wrong) per missing variant.
-        result: The rows that were computed (a :class:`StudyResult`).
-    """
-
-    def __init__(self, failures: list[tuple[int, str]], result: StudyResult, where: str):
-        self.failures, self.result = failures, result
-        first = failures[0]
-        super().__init__(
-            f"{len(failures)} of {result.total} variants could not be run (variant "
-            f"{first[0]}: {first[1]}); the other rows are stored{where}: run the study again "
-            "to compute the missing ones")
 
 
 def _as_study(study, force: bool) -> Study:
