@@ -13,7 +13,10 @@ from __future__ import annotations
 import json
 import math
 import shutil
+import subprocess
+import sys
 from concurrent.futures import Executor, Future
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -24,11 +27,12 @@ import yaml
 from coordspace.cli import main
 from coordspace.exceptions import FolderError
 from coordspace.io import demo_scenario_path
-from coordspace.study.engines import SerialExecutor, open_executor
+from coordspace.study.engines import SerialExecutor
 from coordspace.study.run import StudyIncompleteError, run_study
 from coordspace.study.runner import RESULT_COLUMNS
 from coordspace.study.spec import load_study
 
+ENGINE_RUNS = Path(__file__).with_name("engine_runs.py")
 HEAD_ON = [[0.529, -0.186], [0.681, 0.246]]
 CLEAR = [[0.85, -0.25], [0.62, -0.45]]
 CROSSING = [[0.85, 0.15], [0.30, -0.03]]
@@ -152,22 +156,27 @@ def test_the_tables_hold_the_rows(reference):
     assert "| variant |" in (out / "best.md").read_text()
 
 
+def _in_child(*args: str, cwd=None) -> object:
+    """What ``engine_runs.py`` prints (engines run in a child process: see its docstring)."""
+    done = subprocess.run([sys.executable, str(ENGINE_RUNS), *args], capture_output=True,
+                          text=True, timeout=600, cwd=cwd)
+    assert done.returncode == 0, done.stderr[-3000:]
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
 def test_a_dask_local_cluster_gives_identical_rows(reference):
     pytest.importorskip("distributed")
-    with open_executor(workers=2, dask=True) as executor:
-        result = run_study(reference["path"], executor)
-    assert [_comparable(r) for r in result.rows] == [_comparable(r)
-                                                     for r in reference["result"].rows]
+    rows = _in_child("rows", str(reference["path"]), "dask")
+    assert [_comparable(r) for r in rows] == [_comparable(r) for r in reference["result"].rows]
 
 
 def test_local_processes_give_identical_rows(reference, tmp_path):
     fast = dict(STUDY, vary={"robots[1].path.waypoints": [HEAD_ON],
                              "robots[1].base[0]": [0.9, 0.95, 1.05]})
     path = _write_study(tmp_path, fast)
-    with open_executor(workers=2) as executor:
-        result = run_study(path, executor)
-    assert [_comparable(r) for r in result.rows] == [_comparable(r)
-                                                     for r in reference["result"].rows[:3]]
+    rows = _in_child("rows", str(path), "processes")
+    assert [_comparable(r) for r in rows] == [_comparable(r)
+                                              for r in reference["result"].rows[:3]]
 
 
 def test_a_changed_study_is_refused_in_the_same_folder(reference, tmp_path, capsys):
@@ -253,18 +262,14 @@ def test_without_dask_the_message_says_how_to_install_it(reference, monkeypatch,
     assert "pip install 'coordspace[dask]'" in err and err.count("\n") == 1
 
 
-def test_an_unreachable_scheduler_is_one_line(reference, monkeypatch, capsys):
+def test_an_unreachable_scheduler_is_one_line(reference, tmp_path):
     pytest.importorskip("distributed")
-    monkeypatch.setattr("coordspace.study.engines._CONNECT_TIMEOUT", 1)
-    code = main(["study", str(reference["path"]), "-o", "unused",
-                 "--scheduler", "tcp://127.0.0.1:9"])
-    err = capsys.readouterr().err
-    assert code == 2 and "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in err
+    found = _in_child("unreachable", str(reference["path"]), cwd=tmp_path)
+    assert found["code"] == 2 and found["stderr"].count("\n") == 1
+    assert "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in found["stderr"]
 
 
 def test_the_example_study_loads_and_its_variants_plan():
-    from pathlib import Path
-
     from coordspace.study.runner import VariantTask, run_variant
 
     example = Path(__file__).resolve().parents[2] / "examples" / "layout_study.yaml"
@@ -279,16 +284,6 @@ def test_the_example_study_loads_and_its_variants_plan():
 
 
 def test_an_interrupt_stops_the_local_workers_without_waiting_for_their_variants():
-    import time
-    from concurrent.futures.process import BrokenProcessPool
-
-    with pytest.raises(KeyboardInterrupt), open_executor(workers=2) as pool:
-        running = pool.submit(time.sleep, 30)
-        while not running.running():
-            time.sleep(0.05)
-        workers = list(pool._processes.values())
-        raise KeyboardInterrupt
-    for p in workers:
-        p.join(timeout=10)
-    assert not any(p.is_alive() for p in workers)
-    assert isinstance(running.exception(), BrokenProcessPool)  # stopped, not waited for
+    found = _in_child("interrupt")
+    assert found["alive"] and not any(found["alive"])  # the pool starts workers as needed
+    assert found["broken"]  # the running variant was stopped, not waited for
