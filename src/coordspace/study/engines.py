@@ -120,6 +120,7 @@ def _dask_executor(address: str | None, workers: int | None) -> Iterator[Executo
                 processes=True, dashboard_address=None, silence_logs=logging.CRITICAL,
                 env={"NUMBA_NUM_THREADS": "1"}))
             client = stack.enter_context(distributed.Client(cluster))
+            client.run(worker_setup)  # our own workers; a cluster of yours is left as it is
         else:
             try:
                 client = stack.enter_context(distributed.Client(address,
@@ -128,7 +129,6 @@ def _dask_executor(address: str | None, workers: int | None) -> Iterator[Executo
                 raise EngineError(f"cannot reach the Dask scheduler at {address} "
                                   f"({type(exc).__name__}: {exc}); is it running, and is the "
                                   "address scheme://host:port?") from None
-        client.run(worker_setup)
         executor = client.get_executor(pure=False)
         try:
             yield executor
