@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import shutil
 import subprocess
 import sys
@@ -156,10 +157,11 @@ def test_the_tables_hold_the_rows(reference):
     assert "| variant |" in (out / "best.md").read_text()
 
 
-def _in_child(*args: str, cwd=None) -> object:
+def _in_child(*args: str, cwd=None, env=None) -> object:
     """What ``engine_runs.py`` prints (engines run in a child process: see its docstring)."""
     done = subprocess.run([sys.executable, str(ENGINE_RUNS), *args], capture_output=True,
-                          text=True, timeout=600, cwd=cwd)
+                          text=True, timeout=600, cwd=cwd,
+                          env=None if env is None else {**os.environ, **env})
     assert done.returncode == 0, done.stderr[-3000:]
     return json.loads(done.stdout.strip().splitlines()[-1])
 
@@ -174,7 +176,10 @@ def test_local_processes_give_identical_rows(reference, tmp_path):
     fast = dict(STUDY, vary={"robots[1].path.waypoints": [HEAD_ON],
                              "robots[1].base[0]": [0.9, 0.95, 1.05]})
     path = _write_study(tmp_path, fast)
-    rows = _in_child("rows", str(path), "processes")
+    # a cold numba cache, as after an install: the workers compile (a worker that changed
+    # NUMBA_NUM_THREADS once numba was imported failed there, and only there)
+    rows = _in_child("rows", str(path), "processes",
+                     env={"NUMBA_CACHE_DIR": str(tmp_path / "numba-cache")})
     assert [_comparable(r) for r in rows] == [_comparable(r)
                                               for r in reference["result"].rows[:3]]
 

@@ -13,7 +13,7 @@ returns :class:`concurrent.futures.Future` objects can be given to
 On every engine but the serial one each variant plans with one numba thread (the task sets
 it: numba's setting is per thread), so that N workers share N cores without
 oversubscription; local processes are started with ``spawn`` (numba's thread pools do not
-survive a ``fork``), with ``NUMBA_NUM_THREADS=1`` as LocalCluster workers are.
+survive a ``fork``); LocalCluster workers start with ``NUMBA_NUM_THREADS=1``.
 """
 
 from __future__ import annotations
@@ -76,7 +76,8 @@ def worker_setup() -> None:
     Ctrl-C is left to the main process, which stops the workers (else each would print a
     traceback).
     """
-    os.environ["NUMBA_NUM_THREADS"] = "1"
+    # not NUMBA_NUM_THREADS: numba is imported by now, and a changed value makes its next
+    # compilation fail ("cannot set NUMBA_NUM_THREADS ... once the threads have been launched")
     with contextlib.suppress(ValueError):  # only a main thread may set it
         signal.signal(signal.SIGINT, signal.SIG_IGN)
     with contextlib.suppress(ImportError, ValueError):
